@@ -19,6 +19,8 @@ ProcessNoiseConfig ProcessNoiseConfig::fromImuSpec(const ImuErrorSpec& imu) {
   c.gyro_bias_tau_s = imu.gyro.correlation_time_s;
   c.accel_bias_sigma_mps2 = imu.accel.bias_instability;
   c.accel_bias_tau_s = imu.accel.correlation_time_s;
+  c.gyro_scale_factor = imu.gyro.scale_factor;
+  c.gyro_misalignment_rad = imu.gyro.misalignment_rad;
   return c;
 }
 
@@ -105,6 +107,10 @@ void ProcessNoiseConfig::validate() const {
   requireNonNegative("filter.pseudorange_bias_sigma_m", pseudorange_bias_sigma_m);
   requireNonNegative("filter.baro_noise_sigma_m", baro_noise_sigma_m);
   requireNonNegative("filter.position_angle_noise_density", position_angle_noise_density);
+  requireNonNegative("imu.gyro.scale_factor", gyro_scale_factor);
+  requireNonNegative("imu.gyro.misalignment", gyro_misalignment_rad);
+  if (!(scale_misalignment_angle_rad >= 0.0 && std::isfinite(scale_misalignment_angle_rad)))
+    failKey("filter.scale_misalignment_angle_deg", scale_misalignment_angle_rad, "a finite angle >= 0 (0: off)");
   requireTau("filter.gyro_bias_tau_s", gyro_bias_tau_s);
   requireTau("filter.accel_bias_tau_s", accel_bias_tau_s);
   requireTau("filter.pseudorange_bias_tau_s", pseudorange_bias_tau_s);
@@ -167,6 +173,18 @@ Eigen::MatrixXd continuousProcessNoise(const ErrorDynamicsInput& input, const Pr
   sub(Q, idx::kPosAngle, idx::kPosAngle).diagonal().setConstant(std::pow(noise.position_angle_noise_density, 2));
   sub(Q, idx::kVel, idx::kVel).diagonal().setConstant(std::pow(noise.accel_noise_density, 2));
   sub(Q, idx::kAtt, idx::kAtt).diagonal().setConstant(std::pow(noise.gyro_noise_density, 2));
+  // Gyro scale factor and misalignment (file comment of error_dynamics.hpp):
+  // an anisotropic body density, rotated into w.
+  const Eigen::Vector3d omega2 = input.omega_ib_b_radps.cwiseAbs2();
+  const double rate = std::sqrt(omega2.sum());
+  if (noise.scale_misalignment_angle_rad > 0.0 && rate > 0.0) {
+    const double s2 = noise.gyro_scale_factor * noise.gyro_scale_factor;
+    const double m2 = noise.gyro_misalignment_rad * noise.gyro_misalignment_rad;
+    const Eigen::Vector3d q_b =
+        noise.scale_misalignment_angle_rad / rate * (s2 * omega2 + m2 * (Eigen::Vector3d::Constant(omega2.sum()) - omega2));
+    const Eigen::Matrix3d C_b2w = input.nav.q_b2w.toRotationMatrix();
+    sub(Q, idx::kAtt, idx::kAtt) += C_b2w * q_b.asDiagonal() * C_b2w.transpose();
+  }
   sub(Q, idx::kGyroBias, idx::kGyroBias)
       .diagonal()
       .setConstant(gmDensity(noise.gyro_bias_sigma_radps, noise.gyro_bias_tau_s));

@@ -20,6 +20,7 @@ ProcessNoiseConfig processNoise(const Scenario& s, bool baro_loop) {
   // shrink below what the bias can be.
   noise.gyro_bias_sigma_radps = std::hypot(s.imu.gyro.bias_repeatability, s.imu.gyro.bias_instability);
   noise.accel_bias_sigma_mps2 = std::hypot(s.imu.accel.bias_repeatability, s.imu.accel.bias_instability);
+  noise.scale_misalignment_angle_rad = s.filter_scale_misalignment_angle_rad;
   noise.clock = s.gnss.simulator.clock;
   // Satellite biases: ephemeris/clock, ionosphere and troposphere (thesis
   // 3.2.2: 3600, 1800 and 1800 s) as one Gauss-Markov process of 1800 s;
@@ -97,16 +98,22 @@ ImuIncrement HybridFilter::compensate(const ImuIncrement& measured) const {
 void HybridFilter::propagate(const InsState& nav, const ImuIncrement& used) {
   accumulated_s_ += used.dt_s;
   accumulated_dv_w_ += nav.q_b2w.toRotationMatrix() * used.dv_b;
-  last_f_b_ = used.dv_b / used.dt_s;
+  accumulated_dv_b_ += used.dv_b;
+  accumulated_dtheta_b_ += used.dtheta_b;
   if (accumulated_s_ + 1e-9 < predict_period_s_) return;
   ErrorDynamicsInput input;
   input.nav = closed_loop_ ? nav : removeError(nav, filter_.x());
-  input.f_b_mps2 = last_f_b_;
+  // Means over the interval: f_w for F, the body rate for the gyro
+  // scale-factor and misalignment noise (the body turns by under a degree in 0.1 s).
+  input.f_b_mps2 = accumulated_dv_b_ / accumulated_s_;
   input.f_w_mps2 = accumulated_dv_w_ / accumulated_s_;
+  input.omega_ib_b_radps = accumulated_dtheta_b_ / accumulated_s_;
   input.baro_loop = baro_loop_;
   filter_.predict(accumulated_s_, input);
   accumulated_s_ = 0.0;
   accumulated_dv_w_.setZero();
+  accumulated_dv_b_.setZero();
+  accumulated_dtheta_b_.setZero();
 }
 
 void HybridFilter::update(Ins& ins, const gnss::GnssEpoch& epoch) {

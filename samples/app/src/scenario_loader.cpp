@@ -213,6 +213,8 @@ LoadedScenario loadScenario(const std::string& path, const std::vector<std::stri
 
   // Filter.
   s.filter_closed_loop = c.onOff("filter.closed_loop", true);
+  s.filter_scale_misalignment_angle_rad =
+      c.number("filter.scale_misalignment_angle_deg", 57.29577951308232, 0.0, 3600.0, "deg") * geometry::kDegToRad;
 
   // Initial errors.
   fusion::InitialErrorSpec& init = s.init;

@@ -25,6 +25,29 @@
 ///   cb'      = cd + u_phi,  cd' = u_f                                (thesis eq. 5.29)
 ///   b_i'     = -b_i / tau_b + u_b                                    (thesis eq. 5.30)
 ///
+/// Gyro scale factor and misalignment (thesis eqs. 3.2, 3.3, Table 5:
+/// measured = (I + S + M) true, S diagonal and M off-diagonal, random
+/// constants of a run) are not states; they enter as process noise that
+/// follows the body rate (continuousProcessNoise). The rate error
+/// e = (S + M) omega_ib_b has, on body axis i, the variance
+/// sigma_S^2 omega_i^2 + sigma_M^2 (|omega|^2 - omega_i^2); being a random
+/// constant times the rate, it leaves after a rotation through the angle
+/// Theta about a fixed axis an attitude error of variance sigma^2 Theta^2,
+/// whatever the rate. The white noise of density (rad^2/s)
+///   q_i = Theta_m (sigma_S^2 omega_i^2 + sigma_M^2 (|omega|^2 - omega_i^2)) / |omega|
+/// leaves sigma^2 Theta Theta_m: the same at Theta = Theta_m
+/// (ProcessNoiseConfig::scale_misalignment_angle_rad), more below and less
+/// above. It enters dphi' through C_b2w like n_g. A density in omega^2 (the
+/// rate squared times a manoeuvre time) would weigh the short, fast roll-in
+/// and roll-out of a turn far above the heading change; in the angle they
+/// count as what they are.
+/// The accelerometer scale factor and misalignment under the 1 g of flight
+/// are constant biases carried by the accelerometer bias states (their P0,
+/// hybrid_filter.cpp); what changes in a manoeuvre, (S + M)(f_b + g e_z), is
+/// 0.1 g for some 20 s in a 25 deg banked turn (class A: 8 ug, a tenth of
+/// the bias sigma) and is left out: the same white-noise model for it
+/// changed no sigma/RMS ratio and the NEES by under 0.01 on lfbo_approach.
+///
 /// Departures from the thesis, and why:
 /// - The frame-rate error is delta omega_ie = [omega_ie x] dtheta (exact for
 ///   the rotation dtheta), and the aligned truth frame adds [omega_ew x]
@@ -77,8 +100,14 @@ struct ProcessNoiseConfig {
   double baro_noise_sigma_m = 0.0;            ///< baro altimeter white noise, 1 sigma, m
   double baro_period_s = 1.0;                 ///< baro sample period (white density = sigma^2 * period)
   double position_angle_noise_density = 0.0;  ///< rad/sqrt(s), thesis 5.4.2 ("implementation errors")
+  double gyro_scale_factor = 0.0;             ///< 1 sigma, dimensionless (thesis Table 5)
+  double gyro_misalignment_rad = 0.0;         ///< 1 sigma of each off-diagonal term, rad
+  /// Theta_m of the scale-factor and misalignment noise (file comment), rad;
+  /// 0 leaves it out.
+  double scale_misalignment_angle_rad = 1.0;
 
-  /// Densities, in-run bias sigmas and correlation times of an IMU spec.
+  /// Densities, in-run bias sigmas, correlation times and gyro scale factor
+  /// and misalignment of an IMU spec.
   static ProcessNoiseConfig fromImuSpec(const ImuErrorSpec& imu);
   /// Throws std::invalid_argument naming the key and the accepted range.
   void validate() const;
@@ -95,6 +124,9 @@ struct ErrorDynamicsInput {
   /// prediction over many IMU steps pass the mean sum(C_b2w dv) / T, which a
   /// single attitude and f_b cannot represent in a turn.
   std::optional<Eigen::Vector3d> f_w_mps2;
+  /// Body rate (rad/s; the mean dtheta / dt over the prediction interval):
+  /// drives the gyro scale-factor and misalignment noise.
+  Eigen::Vector3d omega_ib_b_radps = Eigen::Vector3d::Zero();
 };
 
 /// Continuous-time F (n x n, n >= idx::kFixedSize; states from kFixedSize on

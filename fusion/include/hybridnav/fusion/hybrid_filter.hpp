@@ -75,7 +75,8 @@ class HybridFilter {
   double predict_period_s_ = 0.1;
   double accumulated_s_ = 0.0;
   Eigen::Vector3d accumulated_dv_w_ = Eigen::Vector3d::Zero();
-  Eigen::Vector3d last_f_b_ = Eigen::Vector3d::Zero();
+  Eigen::Vector3d accumulated_dv_b_ = Eigen::Vector3d::Zero();
+  Eigen::Vector3d accumulated_dtheta_b_ = Eigen::Vector3d::Zero();
 };
 
 }  // namespace hybridnav::fusion
