@@ -1,5 +1,6 @@
 #include "hybridnav/fusion/montecarlo.hpp"
 
+#include "hybridnav/fusion/ekf.hpp"
 #include "hybridnav/fusion/validation.hpp"
 
 #include <algorithm>
@@ -106,6 +107,50 @@ std::vector<EpochStats> epochStats(const std::vector<RunResult>& runs) {
       out[i].rms += x.cwiseAbs2() / count;
     }
     out[i].rms = out[i].rms.cwiseSqrt();
+  }
+  return out;
+}
+
+bool SigmaOverRms::passes() const {
+  for (Eigen::Index i = 0; i < 9; ++i)
+    if (std::isfinite(min_window[i]) && min_window[i] < limit) return false;
+  return true;
+}
+
+SigmaOverRms sigmaOverRms(const std::vector<EpochStats>& stats, std::size_t runs, double window_s, double skip_s,
+                          double limit) {
+  SigmaOverRms out;
+  out.window_s = window_s;
+  out.skip_s = skip_s;
+  out.limit = limit;
+  if (runs > 0) {
+    const int dof = static_cast<int>(runs);
+    out.sampling_floor = limit * std::sqrt(static_cast<double>(dof) / chiSquareQuantile(0.95, dof));
+  }
+  if (stats.empty() || !stats.front().sigma.allFinite()) return out;
+  // Prefix sums of sigma^2 and RMS^2: each window is one difference.
+  const std::size_t n = stats.size();
+  std::vector<Eigen::Matrix<double, 9, 1>> sigma2(n + 1, Eigen::Matrix<double, 9, 1>::Zero()), rms2 = sigma2;
+  for (std::size_t k = 0; k < n; ++k) {
+    sigma2[k + 1] = sigma2[k] + stats[k].sigma.cwiseAbs2();
+    rms2[k + 1] = rms2[k] + stats[k].rms.cwiseAbs2();
+  }
+  out.whole_run = (sigma2[n].array() / rms2[n].array()).sqrt();
+  const double t0 = stats.front().t_s, t_last = stats.back().t_s;
+  std::size_t end = 0;
+  for (std::size_t a = 0; a < n; ++a) {
+    const double t_a = stats[a].t_s;
+    if (t_a < t0 + skip_s - 1e-9) continue;
+    if (t_a + window_s > t_last + 1e-9) break;
+    end = std::max(end, a);
+    while (end < n && stats[end].t_s < t_a + window_s - 1e-9) ++end;
+    for (Eigen::Index i = 0; i < 9; ++i) {
+      const double ratio = std::sqrt((sigma2[end][i] - sigma2[a][i]) / (rms2[end][i] - rms2[a][i]));
+      if (std::isfinite(ratio) && !(ratio >= out.min_window[i])) {
+        out.min_window[i] = ratio;
+        out.min_window_start_s[i] = t_a;
+      }
+    }
   }
   return out;
 }

@@ -1,7 +1,9 @@
 #include "hybridnav/app/report.hpp"
 
+#include <array>
 #include <cmath>
 #include <cstdio>
+#include <optional>
 #include <sstream>
 
 #include "hybridnav/app/results.hpp"
@@ -54,6 +56,67 @@ Nees meanNees(const std::vector<fusion::RunResult>& runs) {
       if (std::isfinite(v)) sum += v, ++n.samples;
   if (n.samples > 0) n.mean = sum / static_cast<double>(n.samples);
   return n;
+}
+
+constexpr std::array<const char*, 9> kRatioKeys = {"north", "east", "height", "vn", "ve", "vd", "roll", "pitch", "yaw"};
+constexpr std::array<const char*, 9> kRatioNames = {"north",       "east",        "height",     "velocity N",
+                                                    "velocity E", "velocity D", "roll", "pitch", "yaw"};
+
+fusion::SigmaOverRms consistencyRatios(const std::vector<fusion::RunResult>& runs) {
+  return fusion::sigmaOverRms(fusion::epochStats(runs), runs.size());
+}
+
+/// The coasting figures of a configured GNSS outage: the mean filter sigma
+/// and the RMS error across runs (NED position, m) at its start and end and
+/// `kRecovery_s` after it, and the share of runs whose three position errors
+/// are all within 3 sigma there.
+constexpr double kRecovery_s = 20.0;
+struct OutagePoint {
+  double t_s = std::nan("");
+  Eigen::Vector3d sigma_m = Eigen::Vector3d::Constant(std::nan(""));
+  Eigen::Vector3d rms_m = Eigen::Vector3d::Constant(std::nan(""));
+  double within_3sigma = std::nan("");  ///< share of runs, all of N, E, H
+};
+struct OutageSummary {
+  double start_s = 0.0, duration_s = 0.0;
+  std::array<OutagePoint, 3> points;  ///< start, end, end + kRecovery_s
+  bool recovered() const { return std::isfinite(points[2].within_3sigma) && points[2].within_3sigma >= 0.98; }
+};
+std::optional<OutageSummary> outageSummary(const fusion::Scenario& s, const std::vector<fusion::RunResult>& runs) {
+  if (!s.gnss.outage_start_s || runs.empty() || runs.front().sigma.empty()) return std::nullopt;
+  OutageSummary out;
+  out.start_s = *s.gnss.outage_start_s;
+  out.duration_s = s.gnss.outage_duration_s;
+  const std::array<double, 3> times = {out.start_s, out.start_s + out.duration_s,
+                                       out.start_s + out.duration_s + kRecovery_s};
+  for (std::size_t p = 0; p < times.size(); ++p) {
+    // Nearest output epoch (the same in every run).
+    const auto& truth = runs.front().truth;
+    std::size_t k = 0;
+    for (std::size_t i = 0; i < truth.size(); ++i)
+      if (std::abs(truth[i].t_s - times[p]) < std::abs(truth[k].t_s - times[p])) k = i;
+    if (std::abs(truth[k].t_s - times[p]) > 0.5) continue;  // past the end of the run
+    OutagePoint& point = out.points[p];
+    point.t_s = truth[k].t_s;
+    point.sigma_m.setZero();
+    point.rms_m.setZero();
+    std::size_t within = 0, count = 0;
+    for (const auto& r : runs) {
+      if (k >= r.sigma.size() || k >= r.nav.size()) continue;
+      const Eigen::Vector3d e = fusion::navError(r.nav[k], r.truth[k]).position_n_m;
+      const Eigen::Vector3d sigma = r.sigma[k].position_n_m;
+      point.sigma_m += sigma;
+      point.rms_m += e.cwiseAbs2();
+      within += (e.cwiseAbs().array() <= 3.0 * sigma.array()).all() ? 1 : 0;
+      ++count;
+    }
+    if (count == 0) continue;
+    const double n = static_cast<double>(count);
+    point.sigma_m /= n;
+    point.rms_m = (point.rms_m / n).cwiseSqrt();
+    point.within_3sigma = static_cast<double>(within) / n;
+  }
+  return out;
 }
 
 }  // namespace
@@ -123,7 +186,32 @@ std::string summaryJson(const LoadedScenario& loaded, const fusion::Trajectory& 
   std::uint64_t accepted = 0, gated = 0, invalid = 0;
   for (const auto& r : runs) accepted += r.updates.accepted, gated += r.updates.rejected_gate, invalid += r.updates.rejected_invalid + r.updates.rejected_singular;
   j << "  \"consistency\": {\"nees_mean\": " << jsonNumber(nees.mean) << ", \"nees_dof\": " << (nees.samples ? "9" : "null")
-    << ", \"nees_samples\": " << nees.samples << "},\n";
+    << ", \"nees_samples\": " << nees.samples;
+  const fusion::SigmaOverRms ratios = consistencyRatios(runs);
+  j << ",\n    \"sigma_over_rms_min\": {\"statistic\": \"min over sliding windows of sqrt(sum sigma^2 / sum rms^2)\", "
+    << "\"window_s\": " << jsonNumber(ratios.window_s) << ", \"skip_s\": " << jsonNumber(ratios.skip_s)
+    << ", \"limit\": " << jsonNumber(ratios.limit) << ", \"sampling_floor\": " << jsonNumber(ratios.sampling_floor);
+  for (const auto& [block, v] : {std::pair{"min", &ratios.min_window}, std::pair{"t_start_s", &ratios.min_window_start_s},
+                                 std::pair{"whole_run", &ratios.whole_run}}) {
+    j << ",\n      \"" << block << "\": {";
+    for (std::size_t i = 0; i < kRatioKeys.size(); ++i)
+      j << (i ? ", " : "") << "\"" << kRatioKeys[i] << "\": " << jsonNumber((*v)[static_cast<Eigen::Index>(i)]);
+    j << "}";
+  }
+  j << ",\n      \"meets\": " << (nees.samples ? (ratios.passes() ? "true" : "false") : "null") << "}},\n";
+  if (const auto outage = outageSummary(s, runs)) {
+    j << "  \"outage\": {\"start_s\": " << jsonNumber(outage->start_s) << ", \"duration_s\": "
+      << jsonNumber(outage->duration_s) << ", \"recovery_s\": " << jsonNumber(kRecovery_s);
+    for (std::size_t p = 0; p < 3; ++p) {
+      const auto& point = outage->points[p];
+      j << ",\n    \"" << (p == 0 ? "start" : p == 1 ? "end" : "recovery") << "\": {\"t_s\": " << jsonNumber(point.t_s)
+        << ", \"sigma_m\": [" << jsonNumber(point.sigma_m.x()) << ", " << jsonNumber(point.sigma_m.y()) << ", "
+        << jsonNumber(point.sigma_m.z()) << "], \"rms_m\": [" << jsonNumber(point.rms_m.x()) << ", "
+        << jsonNumber(point.rms_m.y()) << ", " << jsonNumber(point.rms_m.z())
+        << "], \"within_3sigma\": " << jsonNumber(point.within_3sigma) << "}";
+    }
+    j << ",\n    \"recovered\": " << (outage->recovered() ? "true" : "false") << "},\n";
+  }
   j << "  \"updates\": {\"accepted\": " << accepted << ", \"rejected_gate\": " << gated << ", \"rejected_invalid\": " << invalid << "},\n";
   j << "  \"wall_s\": " << jsonNumber(wall_s) << "\n}\n";
   return j.str();
@@ -164,10 +252,51 @@ std::string reportMarkdown(const LoadedScenario& loaded, const fusion::Trajector
      << " m, 95th percentile " << jsonNumber(fusion::percentile(summary.final_horizontal_m, 95.0)) << " m.\n\n"
      ;
   const Nees nees = meanNees(runs);
-  if (nees.samples > 0)
+  if (nees.samples > 0) {
     md << "Filter consistency: mean NEES of position, velocity and attitude " << jsonNumber(nees.mean)
        << " over " << nees.samples << " epochs (9 expected).\n";
-  else
+    const fusion::SigmaOverRms ratios = consistencyRatios(runs);
+    md << "\nMean filter sigma over the RMS error across runs (issue 3: never below " << jsonNumber(ratios.limit)
+       << "). Statistic: sqrt(sum sigma^2 / sum RMS^2) pooled over sliding " << jsonNumber(ratios.window_s)
+       << " s windows, the smallest over the run after the first " << jsonNumber(ratios.skip_s)
+       << " s (convergence), and the same over the whole run. Sampling noise: with " << runs.size()
+       << " runs one window's RMS has about " << runs.size()
+       << " degrees of freedom (the errors of a run are correlated over tens of seconds, so pooling over a window "
+          "does not add many), and a filter exactly at the limit gives a window below "
+       << jsonNumber(std::round(ratios.sampling_floor * 1000.0) / 1000.0)
+       << " 5 % of the time; the smallest of many windows of a consistent filter can fall below the limit.\n\n"
+       << "| component | whole run | smallest " << jsonNumber(ratios.window_s) << " s window | window start (s) | |\n"
+       << "|---|---|---|---|---|\n";
+    for (std::size_t i = 0; i < kRatioNames.size(); ++i) {
+      const auto k = static_cast<Eigen::Index>(i);
+      std::snprintf(cell, sizeof cell, "| %s | %.3f | %.3f | %.1f | %s |\n", kRatioNames[i], ratios.whole_run[k],
+                    ratios.min_window[k], ratios.min_window_start_s[k],
+                    ratios.min_window[k] >= ratios.limit ? "pass" : "**fail**");
+      md << cell;
+    }
+    if (const auto outage = outageSummary(s, runs)) {
+      md << "\nGNSS outage (coasting) from " << jsonNumber(outage->start_s) << " s for " << jsonNumber(outage->duration_s)
+         << " s: mean filter sigma and RMS error of position across runs, and the share of runs with the north, east "
+            "and height errors all within 3 sigma (a consistent filter: 99 %; pass from 98 %).\n\n"
+         << "| epoch | t (s) | sigma N / E / H (m) | RMS N / E / H (m) | within 3 sigma |\n|---|---|---|---|---|\n";
+      const std::array<std::string, 3> names = {"outage start", "outage end",
+                                                jsonNumber(kRecovery_s) + " s after the end"};
+      for (std::size_t p = 0; p < 3; ++p) {
+        const auto& point = outage->points[p];
+        char line[256];
+        std::snprintf(line, sizeof line, "| %s | %.1f | %.2f / %.2f / %.2f | %.2f / %.2f / %.2f | %.0f %% |\n",
+                      names[p].c_str(), point.t_s, point.sigma_m.x(), point.sigma_m.y(), point.sigma_m.z(),
+                      point.rms_m.x(), point.rms_m.y(), point.rms_m.z(), 100.0 * point.within_3sigma);
+        md << line;
+      }
+      const auto& a = outage->points[0];
+      const auto& b = outage->points[1];
+      md << "\nHorizontal sigma grows from " << jsonNumber(std::round(a.sigma_m.head<2>().norm() * 100.0) / 100.0)
+         << " m to " << jsonNumber(std::round(b.sigma_m.head<2>().norm() * 100.0) / 100.0)
+         << " m over the outage; recovery " << jsonNumber(kRecovery_s) << " s after it: "
+         << (outage->recovered() ? "pass" : "**fail**") << ".\n";
+    }
+  } else
     md << "No filter in this run (no gnss in --sensors): the requirements are those of a hybrid solution.\n";
   return md.str();
 }

@@ -49,4 +49,35 @@ struct EpochStats {
 };
 std::vector<EpochStats> epochStats(const std::vector<RunResult>& runs);
 
+/// Issue 3's consistency criterion, mean filter sigma against the empirical
+/// RMS (thesis 6.3, Figure 51), per component of EpochStats: the ratio
+/// sqrt(sum sigma^2 / sum RMS^2) pooled over the whole run, and its minimum
+/// over sliding windows of `window_s` (a window starts at every epoch from
+/// `skip_s` after the first, the convergence; windows that would run past the
+/// end are not formed).
+///
+/// Why windows, and what they do not buy: with N runs the RMS of one epoch
+/// is uncertain by about 1/sqrt(2N) (7 % at 100 runs), and the minimum over
+/// thousands of epochs picks the low tail. Pooling over a window smooths the
+/// epoch-to-epoch noise, but the errors of one run are correlated over tens
+/// of seconds (position, attitude: the whole run), so a window still has
+/// about N degrees of freedom: a consistent filter's minimum lies a few
+/// such sigmas below 1. `sampling_floor` is the one-sided 5 % quantile of
+/// the ratio of one window (N dof) for a filter exactly at the limit:
+/// limit * sqrt(N / chi2_N(0.95)), 0.81 for 0.9 at 100 runs.
+struct SigmaOverRms {
+  double window_s = 10.0;
+  double skip_s = 10.0;
+  double limit = 0.9;
+  double sampling_floor = std::nan("");
+  Eigen::Matrix<double, 9, 1> whole_run = Eigen::Matrix<double, 9, 1>::Constant(std::nan(""));
+  Eigen::Matrix<double, 9, 1> min_window = Eigen::Matrix<double, 9, 1>::Constant(std::nan(""));
+  Eigen::Matrix<double, 9, 1> min_window_start_s = Eigen::Matrix<double, 9, 1>::Constant(std::nan(""));
+  /// min_window >= limit for every component with a filter sigma.
+  bool passes() const;
+};
+/// NaN ratios without a filter (EpochStats::sigma NaN). `runs` is N of the campaign.
+SigmaOverRms sigmaOverRms(const std::vector<EpochStats>& stats, std::size_t runs, double window_s = 10.0,
+                          double skip_s = 10.0, double limit = 0.9);
+
 }  // namespace hybridnav::fusion
