@@ -32,6 +32,8 @@ struct Consistency {
   std::array<double, 9> worst_t_s{};
   std::array<double, 9> worst_window_ratio{};
   std::array<double, 9> overall_ratio{};
+  /// The statistic of report.md: sigma/RMS over sliding 10 s windows.
+  fusion::SigmaOverRms ratios;
   std::string text;
 };
 
@@ -87,6 +89,7 @@ Consistency measure(const std::vector<std::string>& sets, int runs) {
   }
   for (std::size_t i = 0; i < 9; ++i)
     c.overall_ratio[i] = std::sqrt(sigma2_all[static_cast<Eigen::Index>(i)] / rms2_all[static_cast<Eigen::Index>(i)]);
+  c.ratios = fusion::sigmaOverRms(stats, result.runs.size());
   std::ostringstream out;
   out.precision(3);
   out << "NEES over " << runs << " runs: total " << c.total << " (9 dof), position " << c.block[0] << ", velocity "
@@ -96,6 +99,8 @@ Consistency measure(const std::vector<std::string>& sets, int runs) {
   for (std::size_t i = 0; i < 9; ++i) out << " " << c.worst_ratio[i] << "@" << c.worst_t_s[i] << "s";
   out << "\nmin over 30 s windows:";
   for (std::size_t i = 0; i < 9; ++i) out << " " << c.worst_window_ratio[i];
+  out << "\nmin over sliding 10 s windows (report.md; sampling floor " << c.ratios.sampling_floor << "):";
+  for (Eigen::Index i = 0; i < 9; ++i) out << " " << c.ratios.min_window[i] << "@" << c.ratios.min_window_start_s[i] << "s";
   out << "\nwhole run:";
   for (std::size_t i = 0; i < 9; ++i) out << " " << c.overall_ratio[i];
   c.text = out.str();
@@ -132,5 +137,16 @@ TEST_CASE("GNSS/baro-INS consistency, class A, gps+gal-dual: NEES in its band, s
                       << ", worst 30 s window " << c.worst_window_ratio[i]);
     CHECK(c.overall_ratio[i] >= 0.9);
     CHECK(c.worst_window_ratio[i] >= 0.75);
+  }
+  // Issue 3's criterion with the statistic of report.md (sliding 10 s
+  // windows after 10 s). A window of N runs has about N degrees of freedom,
+  // so the criterion "never below 0.9" is asserted at its one-window
+  // sampling floor 0.9 sqrt(N / chi2_N(0.95)) (0.78 at 50 runs); the 0.9
+  // itself is reported (report.md, summary.json) and asserted over the run.
+  for (Eigen::Index i = 0; i < 9; ++i) {
+    INFO("component " << i << " smallest 10 s window " << c.ratios.min_window[i] << " at " << c.ratios.min_window_start_s[i]
+                      << " s");
+    CHECK(c.ratios.whole_run[i] >= c.ratios.limit);
+    CHECK(c.ratios.min_window[i] >= c.ratios.sampling_floor);
   }
 }
