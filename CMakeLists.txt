@@ -33,6 +33,7 @@ endif()
 
 add_subdirectory(geometry)
 add_subdirectory(fusion)
+add_subdirectory(vision)
 if(HYBRIDNAV_BUILD_RENDER)
   add_subdirectory(render)
 endif()

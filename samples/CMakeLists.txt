@@ -9,10 +9,13 @@ add_library(hybridnav_app
   app/src/arguments.cpp
   app/src/camera_loader.cpp
   app/src/render_command.cpp
-  app/src/plots.cpp)
+  app/src/plots.cpp
+  app/src/detector_params.cpp
+  app/src/eval_command.cpp
+  app/src/detect_command.cpp)
 add_library(hybridnav::app ALIAS hybridnav_app)
 target_include_directories(hybridnav_app PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/app/include)
-target_link_libraries(hybridnav_app PUBLIC hybridnav::fusion yaml-cpp)
+target_link_libraries(hybridnav_app PUBLIC hybridnav::fusion hybridnav::vision yaml-cpp)
 target_compile_definitions(hybridnav_app PRIVATE HYBRIDNAV_SOURCE_ASSETS="${PROJECT_SOURCE_DIR}/assets")
 hybridnav_target_defaults(hybridnav_app)
 # `hybridnav render` (render_command.cpp) when the renderer is built.

@@ -33,6 +33,7 @@ function(hybridnav_add_test_area area)
 endfunction()
 
 hybridnav_add_test_area(fusion LIBRARIES hybridnav::fusion GeographicLib::GeographicLib)
+hybridnav_add_test_area(vision LIBRARIES hybridnav::vision)
 if(TARGET hybridnav::app)
   hybridnav_add_test_area(app LIBRARIES hybridnav::app)
 endif()

@@ -14,6 +14,7 @@
 
 #include "hybridnav/app/arguments.hpp"
 #include "hybridnav/app/config.hpp"
+#include "hybridnav/app/detector_commands.hpp"
 #include "hybridnav/app/plots.hpp"
 #include "hybridnav/app/render_command.hpp"
 #include "hybridnav/app/report.hpp"
@@ -226,7 +227,10 @@ std::string programUsage() {
          "  simulate   trajectory truth and raw sensor files\n"
          "  run        one navigation run (INS with the baro-inertial loop, or free inertial)\n"
          "  montecarlo N runs with new seeds in parallel, thesis-style statistics\n"
-         "  render     offscreen approach images (PNG) and their ground-truth corners\n";
+         "  render     offscreen approach images (PNG) and their ground-truth corners\n"
+         "  detect     runway corners of one image (JSON on stdout)\n"
+         "  eval-detector  detector statistics on a rendered sequence against its ground truth\n"
+         "  tune       grid search of the detector parameters on rendered sequences\n";
 }
 
 int runCommand(const std::string& command, const std::vector<std::string>& args) {
@@ -235,6 +239,9 @@ int runCommand(const std::string& command, const std::vector<std::string>& args)
     if (command == "run") return simulateRunOrMonteCarlo(args, Mode::Run);
     if (command == "montecarlo") return simulateRunOrMonteCarlo(args, Mode::MonteCarlo);
     if (command == "render") return renderCommand(args);
+    if (command == "detect") return detectCommand(args);
+    if (command == "eval-detector") return evalDetectorCommand(args);
+    if (command == "tune") return tuneCommand(args);
     std::cerr << "hybridnav: unknown command '" << command << "'\n" << programUsage();
     return 2;
   } catch (const ConfigError& e) {

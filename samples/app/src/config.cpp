@@ -1,5 +1,7 @@
 #include "hybridnav/app/config.hpp"
 
+#include <filesystem>
+
 #include <cmath>
 #include <functional>
 #include <sstream>
@@ -26,6 +28,17 @@ std::vector<std::string> splitKey(const std::string& key) {
   std::istringstream in(key);
   while (std::getline(in, part, '.')) parts.push_back(part);
   return parts;
+}
+
+YAML::Node loadYamlFile(const std::string& path, const std::string& what) {
+  if (!std::filesystem::exists(path)) throw ConfigError(path + ": " + what + " not found");
+  try {
+    return YAML::LoadFile(path);
+  } catch (const YAML::BadFile&) {
+    throw ConfigError(path + ": cannot open the file");
+  } catch (const YAML::Exception& e) {
+    throw ConfigError(path + ":" + std::to_string(e.mark.line + 1) + ": malformed YAML: " + e.msg);
+  }
 }
 
 Config Config::load(const std::string& path) {

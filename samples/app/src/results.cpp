@@ -174,10 +174,10 @@ std::string jsonEscape(const std::string& s) {
   return out;
 }
 
-std::string jsonNumber(double v) {
+std::string jsonNumber(double v, int digits) {
   if (!std::isfinite(v)) return "null";
   char buffer[64];
-  std::snprintf(buffer, sizeof buffer, "%.6g", v);
+  std::snprintf(buffer, sizeof buffer, "%.*g", digits, v);
   return buffer;
 }
 

@@ -21,6 +21,10 @@ class ConfigError : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
+/// Reads a YAML (or JSON) file; ConfigError "<path>: <what> not found",
+/// "cannot open", or "<path>:<line>: malformed YAML: ..." otherwise.
+YAML::Node loadYamlFile(const std::string& path, const std::string& what = "file");
+
 class Config {
  public:
   /// Loads a YAML file; throws ConfigError naming the file (and line) on failure.

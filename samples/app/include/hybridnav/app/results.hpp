@@ -68,6 +68,6 @@ void writeTextFile(const std::string& path, const std::string& text);
 /// JSON string escaping.
 std::string jsonEscape(const std::string& s);
 /// A number for JSON (null if not finite).
-std::string jsonNumber(double v);
+std::string jsonNumber(double v, int digits = 6);
 
 }  // namespace hybridnav::app

@@ -1,0 +1,746 @@
+// `hybridnav eval-detector` and `hybridnav tune`.
+#include <yaml-cpp/yaml.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <functional>
+#include <iostream>
+#include <memory>
+#include <optional>
+#include <sstream>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "hybridnav/app/arguments.hpp"
+#include "hybridnav/app/config.hpp"
+#include "hybridnav/app/detector_commands.hpp"
+#include "hybridnav/app/detector_params.hpp"
+#include "hybridnav/app/results.hpp"
+#include "hybridnav/vision/evaluation.hpp"
+
+#if HYBRIDNAV_HAVE_RENDER
+#include "hybridnav/render/plots.hpp"
+#endif
+
+namespace hybridnav::app {
+namespace {
+
+namespace fs = std::filesystem;
+using vision::ErrorStats;
+using vision::EvaluationSummary;
+
+// Acceptance figures of issue 5 (report.md pass/fail and the tuning score).
+constexpr double kRequiredDetectionRate = 0.95;
+constexpr double kRequiredRmsBelow4km_px = 0.7;
+constexpr double kRequiredP95Below4km_px = 1.5;
+constexpr double kRequiredGrossRate = 0.005;
+constexpr double kNeesPerDofLow = 0.5, kNeesPerDofHigh = 2.0;
+
+std::string fixed(double v, int decimals) {
+  if (!std::isfinite(v)) return "-";
+  char buffer[64];
+  std::snprintf(buffer, sizeof buffer, "%.*f", decimals, v);
+  return buffer;
+}
+std::string percent(double v, int decimals = 2) {
+  return std::isfinite(v) ? fixed(100.0 * v, decimals) + " %" : "-";
+}
+
+std::function<void(double)> progressPrinter(const std::string& label, bool quiet) {
+  if (quiet) return {};
+  auto last = std::make_shared<int>(-1);
+  return [label, last](double fraction) {
+    const int decile = static_cast<int>(std::floor(fraction * 10.0 + 1e-9));
+    if (decile <= *last) return;
+    *last = decile;
+    std::fprintf(stderr, "%s: %d%%\n", label.c_str(), 10 * decile);
+  };
+}
+
+vision::Sequence loadSequenceOrFail(const std::string& dir) {
+  try {
+    return vision::loadSequence(dir);
+  } catch (const std::runtime_error& e) {
+    throw ConfigError(e.what());
+  }
+}
+
+vision::DetectorParams paramsOrDefault(const std::string& path) {
+  return path.empty() ? vision::DetectorParams{} : loadDetectorParams(path);
+}
+
+std::string statsJson(const ErrorStats& s) {
+  std::ostringstream o;
+  o << "{\"detection_rate\": " << jsonNumber(s.detection_rate) << ", \"rms_px\": " << jsonNumber(s.rms_px)
+    << ", \"p95_px\": " << jsonNumber(s.p95_px) << ", \"gross_rate\": " << jsonNumber(s.gross_rate)
+    << ", \"max_px\": " << jsonNumber(s.max_px) << ", \"rms_inliers_px\": " << jsonNumber(s.rms_inliers_px)
+    << ", \"nees_mean\": " << jsonNumber(s.nees_mean) << ", \"nees_per_dof\": " << jsonNumber(s.nees_per_dof)
+    << ", \"nees_per_dof_all\": " << jsonNumber(s.nees_per_dof_all) << ", \"eligible\": " << s.eligible
+    << ", \"detected\": " << s.detected << ", \"matched\": " << s.matched
+    << ", \"false_positives\": " << s.false_positives << ", \"gross\": " << s.gross << "}";
+  return o.str();
+}
+
+struct Acceptance {
+  bool detection, rms, p95, gross, nees;
+  bool all() const { return detection && rms && p95 && gross && nees; }
+};
+
+Acceptance acceptance(const EvaluationSummary& s) {
+  const ErrorStats& b = s.below_4km;
+  return {s.overall.detection_rate >= kRequiredDetectionRate, b.rms_px <= kRequiredRmsBelow4km_px,
+          b.p95_px <= kRequiredP95Below4km_px, s.overall.gross_rate <= kRequiredGrossRate,
+          s.overall.nees_per_dof >= kNeesPerDofLow && s.overall.nees_per_dof <= kNeesPerDofHigh};
+}
+
+std::string paramsJson(const vision::DetectorParams& p) {
+  std::string out = "{";
+  for (const auto& info : vision::parameterTable())
+    out += std::string(out.size() > 1 ? ", " : "") + "\"" + info.name + "\": " + jsonNumber(p.*info.member, 10);
+  return out + "}";
+}
+
+struct RunInfo {
+  std::string frames_dir;
+  std::string visibility;
+  std::string mode = "cold";
+  double track_sigma_px = 3.0;
+  std::string params_file;  ///< empty: defaults
+  vision::DetectorParams params;
+  double wall_s = 0.0;
+};
+
+/// detector_summary.json: the DESIGN.md keys first, then the extra ones.
+std::string summaryJson(const EvaluationSummary& s, const RunInfo& info) {
+  std::ostringstream o;
+  const ErrorStats& a = s.overall;
+  o << "{\"frames\": " << s.frames << ", \"corners_visible\": " << s.corners_visible
+    << ", \"detection_rate\": " << jsonNumber(a.detection_rate) << ", \"rms_px\": " << jsonNumber(a.rms_px)
+    << ", \"p95_px\": " << jsonNumber(a.p95_px) << ", \"max_px\": " << jsonNumber(a.max_px)
+    << ", \"gross_rate\": " << jsonNumber(a.gross_rate) << ",\n \"by_range\": {";
+  for (int b = 0; b < 4; ++b)
+    o << (b ? ",\n   " : "\n   ") << "\"" << vision::kRangeBinNames[b] << "\": " << statsJson(s.by_range[b]);
+  o << "},\n \"beyond_8km\": " << statsJson(s.by_range[4]);
+  o << ",\n \"corners_eligible\": " << s.corners_eligible << ", \"nees_mean\": " << jsonNumber(a.nees_mean)
+    << ", \"nees_per_dof\": " << jsonNumber(a.nees_per_dof) << ", \"nees_per_dof_all\": " << jsonNumber(a.nees_per_dof_all)
+    << ", \"rms_inliers_px\": " << jsonNumber(a.rms_inliers_px) << ", \"false_positives\": " << a.false_positives;
+  o << ",\n \"below_4km\": " << statsJson(s.below_4km);
+  o << ",\n \"all_visible\": " << statsJson(s.all_visible);
+  o << ",\n \"by_phase\": {\"approach\": " << statsJson(s.approach)
+    << ",\n   \"past_threshold\": " << statsJson(s.past_threshold) << "}";
+  o << ",\n \"by_corner\": {";
+  for (int c = 0; c < geometry::kRunwayCornerCount; ++c)
+    o << (c ? ",\n   " : "\n   ") << "\"" << geometry::cornerName(static_cast<vision::RunwayCorner>(c))
+      << "\": " << statsJson(s.by_corner[c]);
+  o << "},\n \"frames_without_runway\": " << s.frames_without_runway
+    << ", \"false_detection_frames\": " << s.false_detection_frames
+    << ", \"four_corner_frames\": " << s.four_corner_frames << ", \"four_corner_rate\": " << jsonNumber(s.four_corner_rate)
+    << ",\n \"time_ms_mean\": " << jsonNumber(s.time_ms_mean) << ", \"time_ms_p95\": " << jsonNumber(s.time_ms_p95)
+    << ", \"time_ms_max\": " << jsonNumber(s.time_ms_max) << ", \"tracking_frames\": " << s.tracking_frames
+    << ",\n \"visibility\": \"" << jsonEscape(info.visibility) << "\", \"mode\": \"" << info.mode << "\"";
+  if (info.mode == "track") o << ", \"track_sigma_px\": " << jsonNumber(info.track_sigma_px);
+  o << ", \"sequence\": \"" << jsonEscape(info.frames_dir) << "\", \"min_width_px\": " << jsonNumber(s.options.min_width_px)
+    << ", \"gross_px\": " << jsonNumber(s.options.gross_px) << ", \"wall_s\": " << jsonNumber(info.wall_s);
+  const Acceptance acc = acceptance(s);
+  o << ",\n \"acceptance\": {\"detection_rate\": " << (acc.detection ? "true" : "false")
+    << ", \"rms_below_4km\": " << (acc.rms ? "true" : "false")
+    << ", \"p95_below_4km\": " << (acc.p95 ? "true" : "false") << ", \"gross_rate\": " << (acc.gross ? "true" : "false")
+    << ", \"nees_per_dof\": " << (acc.nees ? "true" : "false") << ", \"all\": " << (acc.all() ? "true" : "false")
+    << "}";
+  o << ",\n \"params_file\": \"" << jsonEscape(info.params_file) << "\", \"params\": " << paramsJson(info.params)
+    << "}\n";
+  return o.str();
+}
+
+std::string statsRow(const std::string& label, const ErrorStats& s) {
+  std::ostringstream o;
+  o << "| " << label << " | " << s.eligible << " | " << s.detected << " | " << percent(s.detection_rate) << " | "
+    << fixed(s.rms_px, 3) << " | " << fixed(s.p95_px, 3) << " | " << fixed(s.max_px, 2) << " | " << s.false_positives
+    << " | " << percent(s.gross_rate) << " | " << fixed(s.nees_per_dof, 2) << " |\n";
+  return o.str();
+}
+const char* kStatsHeader =
+    "| set | eligible | detected | detection | RMS (px) | p95 (px) | max (px) | false pos. | gross | NEES/dof |\n"
+    "|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n";
+
+std::string passFail(bool ok) {
+  return ok ? "**pass**" : "**FAIL**";
+}
+
+std::string reportMarkdown(const EvaluationSummary& s, const RunInfo& info, const std::string& command_line) {
+  std::ostringstream o;
+  const Acceptance acc = acceptance(s);
+  o << "# Runway detector evaluation\n\n"
+    << "`" << command_line << "`\n\n"
+    << "- sequence: `" << info.frames_dir << "` (" << s.frames << " frames, visibility " << info.visibility << ")\n"
+    << "- mode: " << info.mode;
+  if (info.mode == "track")
+    o << " (prior of frame k: the detection of frame k-1, sigma at least " << fixed(info.track_sigma_px, 2)
+      << " px; cold start after a frame without detection; " << s.tracking_frames << " frames tracked)";
+  o << "\n- parameters: " << (info.params_file.empty() ? "defaults" : "`" + info.params_file + "`") << "\n"
+    << "- eligible corners: visible, and the runway at least " << fixed(s.options.min_width_px, 0)
+    << " px wide (near_left to near_right ground truth; none past the threshold): "
+    << s.corners_eligible << " of " << s.corners_visible << " visible corners\n"
+    << "- gross: error > " << fixed(s.options.gross_px, 1)
+    << " px, or a corner reported where it is not visible (false positive); gross rate over the reported "
+       "corners\n"
+    << "- NEES/dof: mean of e^T cov^-1 e over the non-gross matched corners, divided by 2 (1 when the "
+       "reported covariance is consistent); with the gross ones: "
+    << fixed(s.overall.nees_per_dof_all, 2) << "\n\n";
+  o << "## Acceptance (issue 5)\n\n| criterion | measured | required | result |\n|---|---:|---:|---|\n"
+    << "| detection rate (eligible corners) | " << percent(s.overall.detection_rate) << " | >= 95 % | "
+    << passFail(acc.detection) << " |\n"
+    << "| RMS error below 4 km | " << fixed(s.below_4km.rms_px, 3) << " px | <= 0.7 px | " << passFail(acc.rms)
+    << " |\n"
+    << "| p95 error below 4 km | " << fixed(s.below_4km.p95_px, 3) << " px | <= 1.5 px | " << passFail(acc.p95)
+    << " |\n"
+    << "| gross rate | " << percent(s.overall.gross_rate) << " | <= 0.5 % | " << passFail(acc.gross) << " |\n"
+    << "| NEES per dof | " << fixed(s.overall.nees_per_dof, 2) << " | 0.5 - 2 | " << passFail(acc.nees) << " |\n\n"
+    << "Overall: " << (acc.all() ? "**pass**" : "**FAIL**") << "\n\n";
+  o << "## By range of the corner (eligible corners)\n\n" << kStatsHeader;
+  for (int b = 0; b < vision::kRangeBinCount; ++b) o << statsRow(vision::kRangeBinNames[b], s.by_range[b]);
+  o << statsRow("below 4 km", s.below_4km) << statsRow("**all eligible**", s.overall)
+    << statsRow("all visible (no width rule)", s.all_visible) << "\n";
+  o << "## By phase (eligible corners)\n\n" << kStatsHeader << statsRow("approach (threshold ahead)", s.approach)
+    << statsRow("past the threshold (far corners)", s.past_threshold) << "\n"
+    << "Past the threshold only the far end is in view, a row or two of pixels high at the horizon, and the "
+       "edges meet it at a grazing angle: a one-pixel quantisation of that row moves a far corner along its "
+       "edge by several pixels. The detector does not report corners whose lines cross at less than "
+       "min_corner_angle_deg, or whose sigma exceeds max_sigma_px, so these corners are mostly not detected.\n\n";
+  o << "## By corner (eligible corners)\n\n" << kStatsHeader;
+  for (int c = 0; c < geometry::kRunwayCornerCount; ++c)
+    o << statsRow(geometry::cornerName(static_cast<vision::RunwayCorner>(c)), s.by_corner[c]);
+  o << "\n## Frames\n\n"
+    << "- all four corners reported when the far end is visible (all four visible, runway >= "
+    << fixed(s.options.min_width_px, 0) << " px): " << s.four_corner_detected << " of " << s.four_corner_frames
+    << " frames (" << percent(s.four_corner_rate, 1) << ")\n"
+    << "- frames without runway (no corner visible): " << s.frames_without_runway
+    << ", with a (false) detection: " << s.false_detection_frames << "\n"
+    << "- detection time per frame: mean " << fixed(s.time_ms_mean, 1) << " ms, p95 " << fixed(s.time_ms_p95, 1)
+    << " ms, max " << fixed(s.time_ms_max, 1) << " ms (image decoding excluded); wall " << fixed(info.wall_s, 1)
+    << " s\n";
+  return o.str();
+}
+
+void writeDetectionsCsv(const std::string& path, const std::vector<vision::MatchedCorner>& matched) {
+  std::FILE* f = std::fopen(path.c_str(), "w");
+  if (!f) throw std::runtime_error(path + ": cannot open for writing");
+  std::fputs(
+      "frame,t_s,corner,u_px,v_px,cov_uu,cov_uv,cov_vv,confidence,gt_u_px,gt_v_px,error_px,range_m,visible,"
+      "eligible,nees\n",
+      f);
+  for (const auto& m : matched) {
+    const auto& d = m.detection;
+    std::fprintf(f, "%ld,%.4f,%s,%.4f,%.4f,%.6g,%.6g,%.6g,%.4f,%.4f,%.4f,%s,%.3f,%d,%d,%s\n", m.frame, m.t_s,
+                 geometry::cornerName(d.corner), d.uv.x(), d.uv.y(), d.cov_px2(0, 0), d.cov_px2(0, 1), d.cov_px2(1, 1),
+                 d.confidence, m.truth.uv.x(), m.truth.uv.y(),
+                 std::isfinite(m.error_px) ? fixed(m.error_px, 4).c_str() : "nan", m.truth.range_m,
+                 m.truth.visible ? 1 : 0, m.eligible ? 1 : 0, std::isfinite(m.nees) ? jsonNumber(m.nees).c_str() : "nan");
+  }
+  const bool bad = std::fflush(f) != 0 || std::ferror(f);
+  std::fclose(f);
+  if (bad) throw std::runtime_error(path + ": write error");
+}
+
+#if HYBRIDNAV_HAVE_RENDER
+/// Draws the figures; a rendering failure (no OpenGL) is reported, not thrown.
+template <typename Draw>
+std::string drawFigures(const std::string& plots_dir, bool quiet, Draw&& draw_all) {
+  std::ostringstream md;
+  md << "\n## Figures\n\n";
+  try {
+    fs::create_directories(plots_dir);
+    render::PlotRenderer plotter(960, 480);
+    const std::string folder = fs::path(plots_dir).filename().string();
+    auto draw = [&](const render::PlotSpec& spec, const std::string& name, const std::string& caption) {
+      plotter.writePng(spec, (fs::path(plots_dir) / name).string());
+      md << caption << "\n\n![" << spec.title << "](" << folder << "/" << name << ")\n\n";
+    };
+    draw_all(draw);
+  } catch (const std::exception& e) {
+    if (!quiet) std::fprintf(stderr, "plots: not drawn: %s\n", e.what());
+    md << "Figures not drawn: " << e.what() << "\n";
+  }
+  return md.str();
+}
+#endif
+
+std::string evaluationFigures(const std::string& plots_dir, const std::vector<vision::MatchedCorner>& matched,
+                              bool quiet) {
+#if HYBRIDNAV_HAVE_RENDER
+  return drawFigures(plots_dir, quiet, [&](auto& draw) {
+    std::vector<double> range, error;
+    for (const auto& m : matched)
+      if (std::isfinite(m.error_px) && m.eligible) range.push_back(m.truth.range_m), error.push_back(m.error_px);
+    draw(render::detectorErrorPlot(range, error), "error_vs_range.png",
+         "Error of each reported eligible corner against its range (gross errors included).");
+    std::vector<double> range_in, error_in;
+    for (std::size_t i = 0; i < range.size(); ++i)
+      if (error[i] <= vision::StatsOptions{}.gross_px) range_in.push_back(range[i]), error_in.push_back(error[i]);
+    render::PlotSpec inliers = render::detectorErrorPlot(range_in, error_in);
+    inliers.title = "corner detection error against range (non-gross corners)";
+    draw(inliers, "error_vs_range_inliers.png", "The same without the gross errors (> 5 px).");
+    render::PlotSpec nees;
+    nees.title = "normalised error against range";
+    nees.x_label = "range to the corner (m)";
+    nees.y_label = "e^T cov^-1 e / 2";
+    std::vector<double> r2, n2;
+    for (const auto& m : matched)
+      if (std::isfinite(m.nees) && m.eligible) r2.push_back(m.truth.range_m), n2.push_back(0.5 * m.nees);
+    nees.series.push_back({"reported corners", r2, n2, {0.8f, 0.3f, 0.1f}, 2.0f, render::SeriesStyle::Points});
+    nees.axes_from_zero = true;
+    draw(nees, "nees_vs_range.png",
+         "Normalised squared error per dof of each eligible corner (mean 1 when consistent).");
+  });
+#else
+  (void)plots_dir, (void)matched, (void)quiet;
+  return "\n## Figures\n\nFigures not drawn: this build has no renderer (configure with -DHYBRIDNAV_BUILD_RENDER=ON "
+         "and "
+         "VTK).\n";
+#endif
+}
+
+std::string commandLine(const std::string& command, const std::vector<std::string>& args) {
+  std::string line = "build/bin/hybridnav " + command;
+  for (const auto& a : args) line += " " + (a.find_first_of(" *?[]'\"$") == std::string::npos ? a : "'" + a + "'");
+  return line;
+}
+
+/// Evaluates `params` on a sequence and writes detector_summary.json,
+/// report.md, detections.csv and plots/ into `dir_file(name)`.
+EvaluationSummary evaluateAndWrite(const vision::Sequence& sequence, const RunInfo& base,
+                                   const vision::RunOptions& options,
+                                   const std::function<std::string(const std::string&)>& file,
+                                   const std::string& command_line, bool quiet) {
+  const auto started = std::chrono::steady_clock::now();
+  std::vector<vision::FrameResult> results;
+  try {
+    results = vision::runDetector(sequence, vision::RunwayDetector(base.params), options);
+  } catch (const std::runtime_error& e) {
+    throw ConfigError(e.what());
+  }
+  const auto frames = vision::evaluatedFrames(sequence, results);
+  const EvaluationSummary summary = vision::summarize(frames);
+  const auto matched = vision::matchedCorners(frames);
+  RunInfo info = base;
+  info.visibility = sequence.visibility;
+  info.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
+  writeTextFile(file("detector_summary.json"), summaryJson(summary, info));
+  writeDetectionsCsv(file("detections.csv"), matched);
+  writeTextFile(file("report.md"),
+                reportMarkdown(summary, info, command_line) + evaluationFigures(file("plots"), matched, quiet));
+  return summary;
+}
+
+// ---------------------------------------------------------------- eval-detector
+
+std::string evalHelp() {
+  return "usage: hybridnav eval-detector --frames DIR --out DIR2 [--params F] [--mode cold|track]\n"
+         "                               [--track-sigma PX] [--threads N] [--quiet]\n"
+         "Runs the runway corner detector over every frame of a `hybridnav render` folder and compares each\n"
+         "reported corner with the ground-truth corner of the same name (groundtruth.csv).\n"
+         "  --frames DIR      rendered sequence (frames/, frames.csv, groundtruth.csv, config_used.yaml)\n"
+         "  --params F        detector parameters YAML (see `hybridnav tune`, best_params.yaml; default: built-in)\n"
+         "  --mode M          cold (default): every frame without prior; track: the prior of frame k is the\n"
+         "                    detection of frame k-1 (cold start after a frame without detection)\n"
+         "  --track-sigma PX  tracking: the prior's sigma is at least PX (default 3)\n"
+         "  --threads N       worker threads over frames in cold mode (default: every core)\n"
+         "  --out DIR2        result folder (required); written as DIR2.partial, renamed when complete\n"
+         "  --quiet           no progress on stderr\n"
+         "Writes detector_summary.json (DESIGN.md keys plus NEES, per corner, timing ...), report.md (tables,\n"
+         "pass/fail against issue 5: detection >= 95 %, RMS <= 0.7 px and p95 <= 1.5 px below 4 km,\n"
+         "gross <= 0.5 %, NEES per dof in [0.5, 2]), detections.csv (one row per reported corner) and plots/.\n"
+         "Eligible corners: visible and the runway (near_left to near_right) at least 20 px wide.\n";
+}
+
+}  // namespace
+
+int evalDetectorCommand(const std::vector<std::string>& args) {
+  std::string frames, out, params_file, mode = "cold";
+  double track_sigma = 3.0;
+  long threads = 0;
+  bool quiet = false;
+  Arguments a;
+  a.text("--frames", &frames).text("--out", &out).text("--params", &params_file).text("--mode", &mode);
+  a.number("--track-sigma", 0.01, 1000.0, &track_sigma).integer("--threads", 0, 256, &threads).flag("--quiet", &quiet);
+  a.parse(args);
+  if (a.help()) {
+    std::cout << evalHelp();
+    return 0;
+  }
+  if (frames.empty()) throw ConfigError("eval-detector: --frames DIR is required (see --help)");
+  if (out.empty()) throw ConfigError("eval-detector: --out DIR is required (see --help)");
+  if (mode != "cold" && mode != "track") throw ConfigError("--mode '" + mode + "': accepted cold or track");
+  RunInfo info;
+  info.frames_dir = frames;
+  info.mode = mode;
+  info.track_sigma_px = track_sigma;
+  info.params_file = params_file;
+  info.params = paramsOrDefault(params_file);
+  const vision::Sequence sequence = loadSequenceOrFail(frames);
+  ResultDir dir(out);
+  vision::RunOptions options;
+  options.mode = mode == "track" ? vision::EvaluationMode::Track : vision::EvaluationMode::Cold;
+  options.track_sigma_px = track_sigma;
+  options.threads = static_cast<int>(threads);
+  options.progress = progressPrinter("eval-detector", quiet);
+  const EvaluationSummary s = evaluateAndWrite(
+      sequence, info, options, [&](const std::string& name) { return dir.file(name); },
+      commandLine("eval-detector", args), quiet);
+  writeDetectorParams(dir.file("params_used.yaml"), info.params, "Detector parameters used by eval-detector");
+  dir.commit("eval-detector");
+  if (!quiet)
+    std::fprintf(stderr, "eval-detector: detection %.2f %%, RMS %.3f px, p95 %.3f px, gross %.2f %%; wrote %s\n",
+                 100.0 * s.overall.detection_rate, s.overall.rms_px, s.overall.p95_px, 100.0 * s.overall.gross_rate,
+                 dir.finalPath().c_str());
+  return 0;
+}
+
+// ------------------------------------------------------------------------- tune
+
+namespace {
+
+std::string tuneHelp() {
+  return "usage: hybridnav tune --frames DIR[,DIR2...] --out DIR3 [--grid F] [--params F] [--score-frames DIR]\n"
+         "                      [--every N] [--threads N] [--quiet]\n"
+         "Grid search of the detector parameters on the tuning sequences (cold mode, the sequences pooled).\n"
+         "  --frames LIST      comma list of rendered sequences to tune on\n"
+         "  --grid F           YAML mapping parameter names to lists of values, e.g.\n"
+         "                       canny_low: [15, 25]\n"
+         "                       hough_threshold: [12, 18, 26]\n"
+         "                     (every combination is tried; default: canny_low [15, 25], canny_high [40, 60],\n"
+         "                     hough_threshold [12, 18, 26], blur_sigma_px [0.6, 1.0], min_contrast [8, 14],\n"
+         "                     covariance_scale [0.5, 1, 2, 4]: 48 detector runs)\n"
+         "  --params F         base parameters for the keys the grid does not vary (default: built-in)\n"
+         "  --score-frames DIR held-out sequence: the best parameters are evaluated on it (DIR3/heldout/)\n"
+         "  --every N          use one frame in N of the tuning sequences (default 1: all)\n"
+         "  --threads N        worker threads (default: every core)\n"
+         "  --out DIR3         result folder (required)\n"
+         "  --quiet            no progress on stderr\n"
+         "Score: a combination is feasible when its gross rate is <= 0.5 % and its p95 error below 4 km is\n"
+         "<= 1.5 px; score = detection rate of the eligible corners if feasible, detection rate - 1 if not (any\n"
+         "feasible combination beats every infeasible one). Ties: the lower RMS, then NEES per dof nearer 1.\n"
+         "covariance_scale only scales the reported covariance in cold mode, so its values are applied to the\n"
+         "detections of each run rather than run again (exact; it decides the NEES tie-break).\n"
+         "Writes tuning.csv (one row per combination), tradeoff.png (plots/), best_params.yaml, report.md,\n"
+         "and with --score-frames heldout/detector_summary.json, heldout/report.md, heldout/detections.csv.\n";
+}
+
+struct GridAxis {
+  std::string name;
+  std::vector<double> values;
+};
+
+std::vector<GridAxis> defaultGrid() {
+  return {{"canny_low", {15, 25}},       {"canny_high", {40, 60}},  {"hough_threshold", {12, 18, 26}},
+          {"blur_sigma_px", {0.6, 1.0}}, {"min_contrast", {8, 14}}, {"covariance_scale", {0.5, 1, 2, 4}}};
+}
+
+std::vector<GridAxis> loadGrid(const std::string& path) {
+  const YAML::Node root = loadYamlFile(path, "grid file");
+  if (!root.IsMap() || root.size() == 0)
+    throw ConfigError(path + ": expected a mapping of detector parameter names to lists of values");
+  std::vector<GridAxis> grid;
+  for (const auto& item : root) {
+    GridAxis axis;
+    axis.name = item.first.as<std::string>();
+    const std::string where = path + ":" + std::to_string(item.first.Mark().line + 1) + ": " + axis.name;
+    const auto& table = vision::parameterTable();
+    if (std::none_of(table.begin(), table.end(), [&](const auto& i) { return axis.name == i.name; }))
+      throw ConfigError(where + ": unknown key (accepted: " + detectorParameterNames() + ")");
+    const YAML::Node values = item.second;
+    if (!(values.IsSequence() || values.IsScalar()) || (values.IsSequence() && values.size() == 0))
+      throw ConfigError(where + ": expected a non-empty list of numbers");
+    auto add = [&](const YAML::Node& v) {
+      const double value = yamlNumber(v, where);
+      vision::DetectorParams probe;
+      try {
+        vision::setParameter(probe, axis.name, value);
+      } catch (const std::invalid_argument& e) {
+        throw ConfigError(where + ": " + e.what());
+      }
+      axis.values.push_back(value);
+    };
+    if (values.IsScalar())
+      add(values);
+    else
+      for (const auto& v : values) add(v);
+    if (std::any_of(grid.begin(), grid.end(), [&](const GridAxis& g) { return g.name == axis.name; }))
+      throw ConfigError(where + ": listed twice");
+    grid.push_back(axis);
+  }
+  return grid;
+}
+
+struct Combination {
+  vision::DetectorParams params;
+  std::vector<double> values;  ///< one per grid axis
+  std::size_t run = 0;         ///< detector run it shares (covariance_scale applied afterwards)
+  double cov_factor = 1.0;     ///< on the run's covariances
+  EvaluationSummary summary;
+  bool feasible = false;
+  double score = 0.0;
+};
+
+double neesDistance(double nees_per_dof) {
+  return std::isfinite(nees_per_dof) && nees_per_dof > 0.0 ? std::abs(std::log(nees_per_dof)) : 1e9;
+}
+
+/// Whether a ranks above b (score, then RMS, then NEES per dof nearer 1).
+bool better(const Combination& a, const Combination& b) {
+  if (std::abs(a.score - b.score) > 1e-12) return a.score > b.score;
+  const double ra = std::isfinite(a.summary.overall.rms_px) ? a.summary.overall.rms_px : 1e9;
+  const double rb = std::isfinite(b.summary.overall.rms_px) ? b.summary.overall.rms_px : 1e9;
+  if (std::abs(ra - rb) > 1e-12) return ra < rb;
+  return neesDistance(a.summary.overall.nees_per_dof) < neesDistance(b.summary.overall.nees_per_dof);
+}
+
+std::string tradeoffFigure(const std::string& plots_dir, const std::vector<Combination>& combos,
+                           const Combination& best, bool quiet) {
+#if HYBRIDNAV_HAVE_RENDER
+  return drawFigures(plots_dir, quiet, [&](auto& draw) {
+    render::PlotSpec p;
+    p.title = "tuning: detection rate against RMS error";
+    p.x_label = "RMS error of the eligible corners (px)";
+    p.y_label = "detection rate (%)";
+    render::PlotSeries feasible{"feasible", {}, {}, {0.1f, 0.5f, 0.1f}, 2.0f, render::SeriesStyle::Points};
+    render::PlotSeries infeasible{"infeasible", {}, {}, {0.8f, 0.2f, 0.1f}, 2.0f, render::SeriesStyle::Points};
+    render::PlotSeries chosen{"best", {}, {}, {0.1f, 0.2f, 0.9f}, 4.0f, render::SeriesStyle::Points};
+    for (const auto& c : combos) {
+      auto& s = c.feasible ? feasible : infeasible;
+      s.x.push_back(c.summary.overall.rms_px);
+      s.y.push_back(100.0 * c.summary.overall.detection_rate);
+    }
+    chosen.x.push_back(best.summary.overall.rms_px);
+    chosen.y.push_back(100.0 * best.summary.overall.detection_rate);
+    for (auto* s : {&feasible, &infeasible, &chosen})
+      if (!s->x.empty()) p.series.push_back(*s);
+    p.axes_from_zero = true;
+    draw(p, "tradeoff.png",
+         "Detection rate against RMS error of each combination (covariance_scale does not move "
+         "the points).");
+  });
+#else
+  (void)plots_dir, (void)combos, (void)best, (void)quiet;
+  return "\n## Figures\n\nFigures not drawn: this build has no renderer.\n";
+#endif
+}
+
+std::vector<std::string> splitList(const std::string& list) {
+  std::vector<std::string> out;
+  std::string item;
+  std::istringstream in(list);
+  while (std::getline(in, item, ','))
+    if (!item.empty()) out.push_back(item);
+  return out;
+}
+
+}  // namespace
+
+int tuneCommand(const std::vector<std::string>& args) {
+  std::string frames, out, grid_file, params_file, score_frames;
+  long every = 1, threads = 0;
+  bool quiet = false;
+  Arguments a;
+  a.text("--frames", &frames).text("--out", &out).text("--grid", &grid_file).text("--params", &params_file);
+  a.text("--score-frames", &score_frames).integer("--every", 1, 100000, &every).integer("--threads", 0, 256, &threads);
+  a.flag("--quiet", &quiet);
+  a.parse(args);
+  if (a.help()) {
+    std::cout << tuneHelp();
+    return 0;
+  }
+  const std::vector<std::string> dirs = splitList(frames);
+  if (dirs.empty()) throw ConfigError("tune: --frames DIR[,DIR2...] is required (see --help)");
+  if (out.empty()) throw ConfigError("tune: --out DIR is required (see --help)");
+  const std::vector<GridAxis> grid = grid_file.empty() ? defaultGrid() : loadGrid(grid_file);
+  const vision::DetectorParams base = paramsOrDefault(params_file);
+  std::vector<vision::Sequence> sequences;
+  for (const auto& d : dirs) {
+    vision::Sequence s = loadSequenceOrFail(d);
+    if (every > 1) {
+      std::vector<vision::SequenceFrame> kept;
+      for (std::size_t i = 0; i < s.frames.size(); i += static_cast<std::size_t>(every)) kept.push_back(s.frames[i]);
+      s.frames = std::move(kept);
+    }
+    sequences.push_back(std::move(s));
+  }
+  std::optional<vision::Sequence> heldout;
+  if (!score_frames.empty()) heldout = loadSequenceOrFail(score_frames);
+
+  // Every combination; those differing only in covariance_scale share one detector run.
+  std::size_t total = 1;
+  for (const auto& g : grid) total *= g.values.size();
+  if (total > 5000)
+    throw ConfigError((grid_file.empty() ? "--grid" : grid_file) + ": " + std::to_string(total) +
+                      " combinations (accepted: at most 5000)");
+  std::vector<Combination> combos;
+  std::vector<vision::RunwayDetector> detectors;
+  std::vector<std::string> skipped;
+  std::vector<std::size_t> index(grid.size(), 0);
+  for (std::size_t k = 0; k < total; ++k) {
+    Combination c;
+    c.params = base;
+    for (std::size_t g = 0, rest = k; g < grid.size(); ++g) {
+      // The last axis varies fastest.
+      const std::size_t gi = grid.size() - 1 - g;
+      index[gi] = rest % grid[gi].values.size();
+      rest /= grid[gi].values.size();
+    }
+    for (std::size_t g = 0; g < grid.size(); ++g) {
+      c.values.push_back(grid[g].values[index[g]]);
+      vision::setParameter(c.params, grid[g].name, c.values.back());
+    }
+    try {
+      vision::validate(c.params);
+    } catch (const std::invalid_argument& e) {
+      skipped.push_back(e.what());
+      continue;
+    }
+    // The detector run: these parameters with the base covariance_scale.
+    vision::DetectorParams run_params = c.params;
+    run_params.covariance_scale = base.covariance_scale;
+    c.cov_factor = c.params.covariance_scale / base.covariance_scale;
+    std::size_t run = detectors.size();
+    for (std::size_t r = 0; r < detectors.size(); ++r) {
+      const auto& p = detectors[r].params();
+      bool same = true;
+      for (const auto& info : vision::parameterTable()) same = same && p.*info.member == run_params.*info.member;
+      if (same) run = r;
+    }
+    if (run == detectors.size()) detectors.emplace_back(run_params);
+    c.run = run;
+    combos.push_back(c);
+  }
+  if (combos.empty())
+    throw ConfigError((grid_file.empty() ? "--grid" : grid_file) + ": no valid combination (" +
+                      (skipped.empty() ? "empty grid" : skipped.front()) + ")");
+  ResultDir dir(out);
+  const auto started = std::chrono::steady_clock::now();
+  if (!quiet)
+    std::fprintf(stderr, "tune: %zu combinations (%zu detector runs, %zu invalid skipped) on %zu sequence(s)\n",
+                 combos.size(), detectors.size(), skipped.size(), sequences.size());
+  // results[run] = evaluated frames of every tuning sequence, pooled.
+  std::vector<std::vector<vision::EvaluatedFrame>> pooled(detectors.size());
+  for (std::size_t s = 0; s < sequences.size(); ++s) {
+    vision::RunOptions options;
+    options.threads = static_cast<int>(threads);
+    options.progress = progressPrinter("tune " + sequences[s].dir, quiet);
+    std::vector<std::vector<vision::FrameResult>> results;
+    try {
+      results = vision::runDetectors(sequences[s], detectors, options);
+    } catch (const std::runtime_error& e) {
+      throw ConfigError(e.what());
+    }
+    for (std::size_t r = 0; r < detectors.size(); ++r) {
+      auto frames_r = vision::evaluatedFrames(sequences[s], results[r]);
+      pooled[r].insert(pooled[r].end(), frames_r.begin(), frames_r.end());
+    }
+  }
+  for (Combination& c : combos) {
+    std::vector<vision::EvaluatedFrame> frames_c = pooled[c.run];
+    if (c.cov_factor != 1.0)
+      for (auto& f : frames_c)
+        for (auto& d : f.result.corners) d.cov_px2 *= c.cov_factor;
+    c.summary = vision::summarize(frames_c);
+    const ErrorStats& o = c.summary.overall;
+    c.feasible = o.gross_rate <= kRequiredGrossRate && c.summary.below_4km.p95_px <= kRequiredP95Below4km_px;
+    c.score = (std::isfinite(o.detection_rate) ? o.detection_rate : 0.0) - (c.feasible ? 0.0 : 1.0);
+  }
+  std::size_t best = 0;
+  for (std::size_t k = 1; k < combos.size(); ++k)
+    if (better(combos[k], combos[best])) best = k;
+  const Combination& chosen = combos[best];
+
+  {
+    std::string header;
+    for (const auto& g : grid) header += g.name + ",";
+    header +=
+        "detection_rate,rms_px,p95_px,max_px,gross_rate,nees_per_dof,p95_below_4km_px,rms_below_4km_px,"
+        "four_corner_rate,false_detection_frames,time_ms_mean,feasible,score,best";
+    CsvWriter csv(dir.file("tuning.csv"), header);
+    for (std::size_t k = 0; k < combos.size(); ++k) {
+      const Combination& c = combos[k];
+      const ErrorStats& o = c.summary.overall;
+      std::vector<double> row = c.values;
+      row.insert(row.end(), {o.detection_rate, o.rms_px, o.p95_px, o.max_px, o.gross_rate, o.nees_per_dof,
+                             c.summary.below_4km.p95_px, c.summary.below_4km.rms_px, c.summary.four_corner_rate,
+                             static_cast<double>(c.summary.false_detection_frames), c.summary.time_ms_mean,
+                             c.feasible ? 1.0 : 0.0, c.score, k == best ? 1.0 : 0.0});
+      csv.row(row, 8);
+    }
+    csv.close();
+  }
+  const std::string command_line = commandLine("tune", args);
+  writeDetectorParams(dir.file("best_params.yaml"), chosen.params,
+                      "Best detector parameters of `" + command_line +
+                          "`\n(score: maximum detection rate with gross "
+                          "<= 0.5 % and p95 below 4 km <= 1.5 px; ties by RMS)");
+  const double wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
+  std::ostringstream md;
+  md << "# Detector tuning\n\n`" << command_line << "`\n\n"
+     << "- tuning sequences (pooled, cold mode" << (every > 1 ? ", one frame in " + std::to_string(every) : "")
+     << "): ";
+  for (const auto& s : sequences) md << "`" << s.dir << "` (" << s.frames.size() << " frames, " << s.visibility << ") ";
+  md << "\n- " << combos.size() << " combinations, " << detectors.size() << " detector runs, " << skipped.size()
+     << " invalid combinations skipped" << (skipped.empty() ? "" : " (e.g. " + skipped.front() + ")") << "; "
+     << fixed(wall_s, 1) << " s\n"
+     << "- score: feasible when gross <= 0.5 % and p95 below 4 km <= 1.5 px; score = detection rate if feasible, "
+        "detection rate - 1 otherwise; ties by RMS, then NEES per dof nearest 1\n"
+     << "- best: " << (chosen.feasible ? "feasible" : "**no feasible combination**, the best infeasible one") << "\n\n"
+     << "| parameter | value |\n|---|---:|\n";
+  for (std::size_t g = 0; g < grid.size(); ++g) md << "| " << grid[g].name << " | " << jsonNumber(chosen.values[g]) << " |\n";
+  const ErrorStats& o = chosen.summary.overall;
+  const double consistent_scale = chosen.params.covariance_scale * o.nees_per_dof;
+  md << "\nOn the tuning sequences: detection " << percent(o.detection_rate) << ", RMS " << fixed(o.rms_px, 3)
+     << " px, p95 " << fixed(o.p95_px, 3) << " px, p95 below 4 km " << fixed(chosen.summary.below_4km.p95_px, 3)
+     << " px, gross " << percent(o.gross_rate) << ", NEES per dof " << fixed(o.nees_per_dof, 2) << " (covariance_scale "
+     << jsonNumber(consistent_scale, 3) << " would give exactly 1).\n\n";
+  std::vector<std::size_t> order(combos.size());
+  for (std::size_t k = 0; k < order.size(); ++k) order[k] = k;
+  std::sort(order.begin(), order.end(), [&](std::size_t x, std::size_t y) { return better(combos[x], combos[y]); });
+  md << "## Ten best combinations\n\n|";
+  for (const auto& g : grid) md << " " << g.name << " |";
+  md << " detection | RMS (px) | p95 (px) | gross | NEES/dof | feasible |\n|";
+  for (std::size_t g = 0; g < grid.size() + 6; ++g) md << "---:|";
+  md << "\n";
+  for (std::size_t k = 0; k < std::min<std::size_t>(10, order.size()); ++k) {
+    const Combination& c = combos[order[k]];
+    md << "|";
+    for (double v : c.values) md << " " << jsonNumber(v) << " |";
+    md << " " << percent(c.summary.overall.detection_rate) << " | " << fixed(c.summary.overall.rms_px, 3) << " | "
+       << fixed(c.summary.overall.p95_px, 3) << " | " << percent(c.summary.overall.gross_rate) << " | "
+       << fixed(c.summary.overall.nees_per_dof, 2) << " | " << (c.feasible ? "yes" : "no") << " |\n";
+  }
+  if (heldout) {
+    fs::create_directories(dir.file("heldout"));
+    RunInfo info;
+    info.frames_dir = heldout->dir;
+    info.params_file = dir.finalPath() + "/best_params.yaml";
+    info.params = chosen.params;
+    vision::RunOptions options;
+    options.threads = static_cast<int>(threads);
+    options.progress = progressPrinter("tune held-out " + heldout->dir, quiet);
+    const EvaluationSummary h = evaluateAndWrite(
+        *heldout, info, options, [&](const std::string& name) { return dir.file("heldout/" + name); },
+        command_line + "  (held-out evaluation of best_params.yaml)", quiet);
+    const Acceptance acc = acceptance(h);
+    md << "\n## Held-out sequence\n\n`" << heldout->dir << "` (" << h.frames << " frames, " << heldout->visibility
+       << "): detection " << percent(h.overall.detection_rate) << ", RMS below 4 km " << fixed(h.below_4km.rms_px, 3)
+       << " px, p95 below 4 km " << fixed(h.below_4km.p95_px, 3) << " px, gross " << percent(h.overall.gross_rate)
+       << ", NEES per dof " << fixed(h.overall.nees_per_dof, 2) << ": " << (acc.all() ? "**pass**" : "**FAIL**")
+       << " (details in [heldout/report.md](heldout/report.md)).\n";
+  }
+  writeTextFile(dir.file("report.md"), md.str() + tradeoffFigure(dir.file("plots"), combos, chosen, quiet));
+  dir.commit("tune");
+  if (!quiet)
+    std::fprintf(stderr, "tune: best detection %.2f %% (RMS %.3f px, %s); wrote %s\n", 100.0 * o.detection_rate,
+                 o.rms_px, chosen.feasible ? "feasible" : "infeasible", dir.finalPath().c_str());
+  return 0;
+}
+
+}  // namespace hybridnav::app

@@ -1,0 +1,160 @@
+#pragma once
+/// \file
+/// Runway threshold-corner detector.
+///
+/// The backbone is the thesis pipeline (section 4.3: binarisation, closing,
+/// Canny, Hough, threshold line, intersections), made robust and measurable:
+///  1. a pavement-contrast image (grey, or vegetation index G - B, which makes
+///     asphalt, concrete and paint uniformly "not grass"), smoothed;
+///  2. Canny edges and probabilistic Hough segments (cold start: the whole
+///     image; tracking: a region around the predicted corners);
+///  3. the runway edges as a pair of segments converging upwards to a vanishing
+///     point, with grass outside and pavement inside (polarity), pavement
+///     between them along their length; the pair is scored by contrast, length
+///     and symmetry about the image vertical (the runway being approached has
+///     its centreline pointing at the camera, a parallel runway or a taxiway
+///     does not) or by the distance to the predicted corners when tracking;
+///  4. the near threshold and the far end as the places along the runway where
+///     the pavement between the edges starts and stops;
+///  5. sub-pixel refinement of each of the four lines from its edge points
+///     (gradient maxima of perpendicular profiles, parabolic interpolation,
+///     robust total least squares), corners as line intersections and their
+///     covariance from the line fits' covariances.
+///
+/// Pixel convention as camera.hpp: u right, v down, centre of the top-left
+/// pixel at (0, 0).
+#include <Eigen/Core>
+#include <array>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "hybridnav/geometry/video_measurement.hpp"
+
+namespace cv {
+class Mat;
+}
+
+namespace hybridnav::vision {
+
+using geometry::RunwayCorner;
+
+/// Every tunable of the detector, with its meaning, default and range in
+/// parameterTable(). Lengths in pixels of the full-resolution image.
+struct DetectorParams {
+  double channel = 1;                   ///< 0: grey (luma), 1: vegetation index max(G - B, 0) x 2
+  double blur_sigma_px = 0.8;           ///< Gaussian pre-smoothing of the contrast image
+  double binarize = 1;                  ///< vegetation channel: Hough on the edges of the binarised pavement mask
+  double polygon_epsilon_px = 1.0;      ///< tolerance of the polygon approximation of the mask outlines
+  double closing_px = 0;                ///< morphological closing radius of the mask (0: none)
+  double canny_low = 20;                ///< Canny hysteresis thresholds on the Sobel magnitude (8-bit units)
+  double canny_high = 50;
+  double hough_threshold = 10;          ///< Hough accumulator votes for a segment
+  double hough_min_length_px = 10;      ///< shortest Hough segment kept
+  double hough_max_gap_px = 4;          ///< largest gap bridged inside a segment
+  double min_edge_angle_deg = 3;        ///< runway edges make at least this angle with the image horizontal
+  double tilt_scale_deg = 10;           ///< cold start: pair score factor exp(-(bisector tilt / this)^2)
+  double min_width_px = 5;              ///< narrowest runway (near threshold width) reported
+  double min_contrast = 12;             ///< grass-pavement step along an edge (contrast-image units)
+  double max_pavement_level = 30;       ///< vegetation channel: pavement is below this level (grey pavement is ~0)
+  double profile_half_px = 4;           ///< half length of the perpendicular profiles that refine a line
+  double profile_step_px = 1.5;         ///< spacing of the profiles along a line
+  double corner_exclusion_px = 2.5;     ///< profiles stop this far from a corner (the corner blurs both lines)
+  double max_residual_px = 1.5;         ///< edge points farther than this from the fitted line are outliers
+  double min_line_points = 6;           ///< fewest edge points for a refined line
+  double track_sigma_scale = 4;         ///< tracking: search region = prediction +- this many sigma ...
+  double track_margin_px = 10;          ///< ... plus this margin
+  double sigma_floor_px = 0.08;         ///< lower bound of the reported corner sigma
+  double covariance_scale = 1.0;        ///< factor on the fitted covariance (consistency tuning)
+  double max_end_lean_deg = 12;         ///< end lines lean at most this from the perpendicular of the bisector
+  double min_aspect = 0.5;              ///< image depth / near width of a runway seen at both ends, at least
+  double min_corner_angle_deg = 20;     ///< edges and end lines crossing at a smaller angle give no corner
+  double max_sigma_px = 1.0;            ///< corners with a larger reported sigma (major axis) are not reported
+  double min_confidence = 0.3;          ///< detections below this confidence are not reported
+};
+
+struct ParameterInfo {
+  const char* name;
+  double DetectorParams::*member;
+  double min, max;
+  bool integer;
+  const char* meaning;
+};
+/// The documented parameter table (name, range, meaning), in declaration order.
+const std::vector<ParameterInfo>& parameterTable();
+/// Throws std::invalid_argument naming the parameter, its value and the range.
+void validate(const DetectorParams& p);
+/// Sets a parameter by name; throws std::invalid_argument for an unknown name
+/// (listing the accepted names) or a value out of range.
+void setParameter(DetectorParams& p, const std::string& name, double value);
+
+/// A predicted corner (tracking mode): pixel and covariance (px^2).
+struct CornerPrior {
+  RunwayCorner corner = RunwayCorner::NearLeft;
+  Eigen::Vector2d uv = Eigen::Vector2d::Zero();
+  Eigen::Matrix2d cov_px2 = Eigen::Matrix2d::Identity();
+};
+
+struct CornerDetection {
+  RunwayCorner corner = RunwayCorner::NearLeft;
+  Eigen::Vector2d uv = Eigen::Vector2d::Zero();    ///< pixels
+  Eigen::Matrix2d cov_px2 = Eigen::Matrix2d::Identity();
+  double confidence = 0.0;                          ///< in [0, 1]
+};
+
+/// A refined image line through `centroid` along `direction` (unit), fitted by
+/// total least squares to `points` edge points. Its uncertainty is that of the
+/// fit: the perpendicular offset at the centroid has variance var_offset_px2
+/// (sigma^2 / N) and the direction var_theta_rad2 (sigma^2 / sum t_i^2, t_i the
+/// along-line positions about the centroid), independent of each other.
+struct ImageLine {
+  Eigen::Vector2d centroid = Eigen::Vector2d::Zero();
+  Eigen::Vector2d direction = Eigen::Vector2d::UnitX();
+  double var_offset_px2 = 0.0;
+  double var_theta_rad2 = 0.0;
+  int points = 0;
+  double rms_px = 0.0;  ///< residual RMS of the inliers
+  Eigen::Vector2d normal() const { return {-direction.y(), direction.x()}; }
+  /// Signed perpendicular distance of p (positive along normal()).
+  double distance(const Eigen::Vector2d& p) const { return normal().dot(p - centroid); }
+  /// Variance of the line's perpendicular position at the point of it nearest p.
+  double perpendicularVariance(const Eigen::Vector2d& p) const {
+    const double t = direction.dot(p - centroid);
+    return var_offset_px2 + t * t * var_theta_rad2;
+  }
+};
+
+struct Detection {
+  std::vector<CornerDetection> corners;  ///< found corners, each separately (possibly none)
+  bool tracking = false;                 ///< whether a prior restricted the search
+  double time_ms = 0.0;
+  std::string reason;                    ///< why nothing (or not all) was found
+  std::optional<ImageLine> left, right, near_line, far_line;
+  const CornerDetection* find(RunwayCorner c) const;
+};
+
+class RunwayDetector {
+ public:
+  explicit RunwayDetector(DetectorParams params = {});
+  const DetectorParams& params() const { return params_; }
+  /// Detects in an 8-bit BGR (or grey) image. With priors, tracking mode:
+  /// the search is limited to a region around them and the runway whose
+  /// corners are nearest to them is chosen.
+  Detection detect(const cv::Mat& image, const std::vector<CornerPrior>& priors = {}) const;
+
+ private:
+  DetectorParams params_;
+};
+
+/// Lines and intersections (exposed for the tests).
+/// Weighted total-least-squares line through points, its variances from the
+/// residual scatter (weights are relative: the scatter sets the scale). Needs
+/// at least 2 distinct points; `sigma_floor_px` bounds the residual sigma from
+/// below (a perfect fit to a rasterised edge is not a perfect line).
+ImageLine fitLine(const std::vector<Eigen::Vector2d>& points, const std::vector<double>& weights,
+                  double sigma_floor_px = 0.0);
+/// Intersection of two lines and its covariance from the lines' covariances;
+/// std::nullopt when they are (nearly) parallel.
+std::optional<Eigen::Vector2d> intersect(const ImageLine& a, const ImageLine& b, Eigen::Matrix2d* cov = nullptr);
+
+}  // namespace hybridnav::vision

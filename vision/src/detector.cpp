@@ -1,0 +1,821 @@
+#include "hybridnav/vision/detector.hpp"
+
+#include <Eigen/Eigenvalues>
+#include <Eigen/LU>
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <functional>
+#include <numeric>
+#include <opencv2/core.hpp>
+#include <opencv2/imgproc.hpp>
+#include <stdexcept>
+
+namespace hybridnav::vision {
+namespace {
+
+using Eigen::Vector2d;
+constexpr double kPi = 3.14159265358979323846;
+
+/// Bilinear sample of a CV_32F image (clamped at the border), in the pixel-centre convention.
+struct Sampler {
+  const cv::Mat& img;
+  cv::Point offset;  // image coordinates of img(0, 0)
+  bool inside(const Vector2d& p) const {
+    const double x = p.x() - offset.x, y = p.y() - offset.y;
+    return x >= 0.0 && y >= 0.0 && x <= img.cols - 1.0 && y <= img.rows - 1.0;
+  }
+  double operator()(const Vector2d& p) const {
+    const double x = std::clamp(p.x() - offset.x, 0.0, img.cols - 1.001);
+    const double y = std::clamp(p.y() - offset.y, 0.0, img.rows - 1.001);
+    const int x0 = static_cast<int>(x), y0 = static_cast<int>(y);
+    const double fx = x - x0, fy = y - y0;
+    const float* r0 = img.ptr<float>(y0);
+    const float* r1 = img.ptr<float>(y0 + 1);
+    const double a = r0[x0], b = r0[x0 + 1], c = r1[x0], d = r1[x0 + 1];
+    return (1.0 - fy) * ((1.0 - fx) * a + fx * b) + fy * ((1.0 - fx) * c + fx * d);
+  }
+};
+
+/// A Hough segment oriented upwards (a: lower end, b: upper end).
+struct Segment {
+  Vector2d a, b, dir;
+  double length = 0.0;
+  double contrast = 0.0;  ///< C(left side) - C(right side)
+};
+
+double median(std::vector<double> x) {
+  std::nth_element(x.begin(), x.begin() + static_cast<long>(x.size() / 2), x.end());
+  return x[x.size() / 2];
+}
+
+Vector2d rightOf(const Vector2d& dir) { return {-dir.y(), dir.x()}; }
+
+/// Line through p along d, as u at row v (d must not be horizontal).
+double uAtRow(const Vector2d& p, const Vector2d& d, double v) { return p.x() + (v - p.y()) * d.x() / d.y(); }
+
+std::optional<Vector2d> intersectRays(const Vector2d& p, const Vector2d& d, const Vector2d& q, const Vector2d& e) {
+  const double den = d.x() * e.y() - d.y() * e.x();
+  if (std::abs(den) < 1e-9) return std::nullopt;
+  const Vector2d w = q - p;
+  const double t = (w.x() * e.y() - w.y() * e.x()) / den;
+  return p + t * d;
+}
+
+/// An edge pair hypothesis and everything the refinement found for it.
+struct Hypothesis {
+  Vector2d lp, ld, rp, rd;  ///< left and right edge: point and upward direction
+  Vector2d vp;              ///< vanishing point
+  double score = 0.0;
+  double polarity = 1.0;  ///< +1: grass brighter than pavement in the contrast image
+  double v_lo = 0.0, v_hi = 0.0;  ///< rows spanned by the supporting segments (v_lo < v_hi)
+  std::optional<ImageLine> left, right, near_line, far_line;
+  double contrast = 0.0;
+  double fraction_left = 0.0, fraction_right = 0.0, fraction_near = 0.0, fraction_far = 0.0;
+};
+
+class Pipeline {
+ public:
+  Pipeline(const DetectorParams& p, const cv::Mat& contrast, const cv::Mat& grey, cv::Point offset, int width,
+           int height, bool vegetation)
+      : p_(p), s_{contrast, offset}, grey_{grey, offset}, width_(width), height_(height), vegetation_(vegetation) {}
+
+  /// Edge points of a line: profiles of length 2h along the normal of the
+  /// coarse line (point c0, unit direction d) at along-positions [t0, t1];
+  /// `sign` is the expected sign of the derivative along the normal.
+  std::optional<ImageLine> refine(const Sampler& smp, const Vector2d& c0, const Vector2d& d, double t0, double t1,
+                                  double sign, double* fraction) const {
+    const Vector2d n(-d.y(), d.x());
+    const double length = t1 - t0;
+    *fraction = 0.0;
+    if (length < 0.5) return std::nullopt;
+    // Short lines (a distant runway end) are sampled more densely, down to
+    // 0.5 px: the points are then correlated, which the variance accounts for.
+    const double step = std::clamp(std::min(p_.profile_step_px, length / p_.min_line_points), 0.5,
+                                   std::max(p_.profile_step_px, length / 240.0));
+    const int count = std::max(1, static_cast<int>(std::floor(length / step)) + 1);
+    const double h = p_.profile_half_px;
+    const double ds = 0.5;
+    const int ns = static_cast<int>(std::round(2.0 * h / ds)) + 1;
+    std::vector<double> prof(static_cast<std::size_t>(ns));
+    std::vector<Vector2d> pts;
+    std::vector<double> w;
+    int tried = 0;
+    for (int i = 0; i < count; ++i) {
+      const double t = count == 1 ? 0.5 * (t0 + t1) : t0 + length * i / (count - 1);
+      const Vector2d c = c0 + t * d;
+      if (!smp.inside(c - h * n) || !smp.inside(c + h * n)) continue;
+      ++tried;
+      for (int k = 0; k < ns; ++k) prof[static_cast<std::size_t>(k)] = smp(c + (-h + k * ds) * n);
+      int best = -1;
+      double best_g = 0.0;
+      for (int k = 1; k + 1 < ns; ++k) {
+        const double g = sign * (prof[static_cast<std::size_t>(k + 1)] - prof[static_cast<std::size_t>(k - 1)]);
+        if (g > best_g) {
+          best_g = g;
+          best = k;
+        }
+      }
+      if (best < 2 || best > ns - 3) continue;
+      // Step height across the peak (2 px either side, clamped to the profile).
+      const int lo = std::max(0, best - 4), hi = std::min(ns - 1, best + 4);
+      const double step_height = sign * (prof[static_cast<std::size_t>(hi)] - prof[static_cast<std::size_t>(lo)]);
+      if (step_height < p_.min_contrast) continue;
+      const double gm = sign * (prof[static_cast<std::size_t>(best)] - prof[static_cast<std::size_t>(best - 2)]);
+      const double g0 = best_g;
+      const double gp = sign * (prof[static_cast<std::size_t>(best + 2)] - prof[static_cast<std::size_t>(best)]);
+      const double den = gm - 2.0 * g0 + gp;
+      const double delta = den < 0.0 ? std::clamp(0.5 * (gm - gp) / den, -0.5, 0.5) : 0.0;
+      const double s = -h + (best + delta) * ds;
+      pts.push_back(c + s * n);
+      w.push_back(step_height);
+    }
+    if (tried == 0) return std::nullopt;
+    const double min_points = std::min(p_.min_line_points, std::max(3.0, length / step));
+    if (static_cast<double>(pts.size()) < min_points) return std::nullopt;
+    // Robust fit: refit without the points beyond max_residual (and beyond 3 sigma).
+    ImageLine line = fitLine(pts, w, p_.sigma_floor_px);
+    for (int iter = 0; iter < 3; ++iter) {
+      std::vector<Vector2d> keep;
+      std::vector<double> kw;
+      const double limit = std::min(p_.max_residual_px, std::max(3.0 * line.rms_px, 0.5));
+      for (std::size_t i = 0; i < pts.size(); ++i)
+        if (std::abs(line.distance(pts[i])) <= limit) {
+          keep.push_back(pts[i]);
+          kw.push_back(w[i]);
+        }
+      if (static_cast<double>(keep.size()) < min_points) return std::nullopt;
+      if (keep.size() == pts.size() && iter > 0) break;
+      line = fitLine(keep, kw, p_.sigma_floor_px);
+      pts.swap(keep);
+      w.swap(kw);
+    }
+    if (line.direction.dot(d) < 0.0) line.direction = -line.direction;
+    // Points closer than 1 px apart are not independent.
+    if (step < 1.0) {
+      line.var_offset_px2 /= step;
+      line.var_theta_rad2 /= step;
+    }
+    // Quantisation: the renderer (and a camera) samples the edge on the pixel
+    // grid, so an edge along a pixel row or column is only known to within a
+    // pixel (variance 1/12 px^2), whatever the scatter of its points. A slanted
+    // edge crosses k = length x |sin| rows (or columns) and averages k + 1
+    // independent phases of that error.
+    const double slant = std::min(std::abs(line.direction.x()), std::abs(line.direction.y()));
+    const double crossings = length * slant;
+    line.var_offset_px2 += 1.0 / (12.0 * (1.0 + crossings));
+    *fraction = static_cast<double>(line.points) / static_cast<double>(tried);
+    return line;
+  }
+
+  /// Interior and exterior contrast at row v for edges (lp, ld), (rp, rd).
+  bool rowSample(const Sampler& smp, const Hypothesis& hy, double v, double* interior, double* exterior) const {
+    const double ul = uAtRow(hy.lp, hy.ld, v), ur = uAtRow(hy.rp, hy.rd, v);
+    const double w = ur - ul;
+    if (!(w >= 1.0)) return false;
+    // Two bands either side of the centreline (its paint is not the runway's end).
+    const int n = std::clamp(static_cast<int>(w / 6.0), 1, 5);
+    double in = 0.0;
+    for (int k = 0; k < n; ++k) {
+      const double f = 0.2 + 0.2 * (n == 1 ? 0.5 : double(k) / (n - 1));
+      in += smp({ul + w * f, v}) + smp({ur - w * f, v});
+    }
+    *interior = in / (2 * n);
+    const double off = std::max(2.5, 0.25 * w);
+    *exterior = 0.5 * (smp({ul - off, v}) + smp({ur + off, v}));
+    return true;
+  }
+  bool rowSample(const Hypothesis& hy, double v, double* interior, double* exterior) const {
+    return rowSample(s_, hy, v, interior, exterior);
+  }
+
+  /// Walks rows from v0 by dv (+0.5 down, -0.5 up) until the interior leaves
+  /// the pavement level; the crossing row (interpolated) or nan.
+  double walk(const Sampler& smp, const Hypothesis& hy, double v0, double dv, double v_stop,
+              const std::function<bool(double)>& is_pavement, double tau) const {
+    double prev_in = std::nan("");
+    for (double v = v0; dv > 0.0 ? v <= v_stop : v >= v_stop; v += dv) {
+      double in, ex;
+      if (!rowSample(smp, hy, v, &in, &ex)) break;
+      if (!is_pavement(in)) {
+        // Confirm half a pixel further (a single bilinear sample is not an end), then interpolate the crossing.
+        double in2, ex2;
+        if (rowSample(smp, hy, v + dv, &in2, &ex2) && is_pavement(in2)) {
+          prev_in = in;
+          continue;
+        }
+        if (std::isnan(prev_in)) return std::nan("");
+        return v - dv * (in - tau) / (in - prev_in + 1e-12);
+      }
+      prev_in = in;
+    }
+    return std::nan("");
+  }
+
+  /// Finds the near threshold and the far end of a hypothesis along its rows,
+  /// then refines the four lines. Returns false when no end was found.
+  bool complete(Hypothesis& hy) const {
+    // Pavement level between the supporting segments' rows.
+    std::vector<double> ins, exs;
+    for (double v = hy.v_lo; v <= hy.v_hi; v += std::max(1.0, (hy.v_hi - hy.v_lo) / 20.0)) {
+      double in, ex;
+      if (rowSample(hy, v, &in, &ex)) {
+        ins.push_back(in);
+        exs.push_back(ex);
+      }
+    }
+    if (ins.size() < 2) return false;
+    const double pave = median(ins), grass = median(exs);
+    if (hy.polarity * (grass - pave) < p_.min_contrast) return false;
+    if (vegetation_ && pave > p_.max_pavement_level) return false;
+    const double tau = 0.5 * (pave + grass);
+    auto isPavement = [&](double in) { return hy.polarity * (in - tau) < 0.0; };
+    // Walk down from the segments to the near threshold and up to the far end.
+    const double v_mid = 0.5 * (hy.v_lo + hy.v_hi);
+    const double v_bottom = s_.offset.y + s_.img.rows - 1.0;
+    const double v_top = std::max(static_cast<double>(s_.offset.y), hy.vp.y() + 1.0);
+    const double near_v = walk(s_, hy, v_mid, 0.5, v_bottom, isPavement, tau);
+    const double far_v = walk(s_, hy, v_mid, -0.5, v_top, isPavement, tau);
+    if (std::isnan(near_v) && std::isnan(far_v)) return false;
+    hy.contrast = std::abs(grass - pave);
+
+    // Coarse end lines: rows; then alternate end and edge refinements.
+    Vector2d near_c, near_d(1.0, 0.0), far_c, far_d(1.0, 0.0);
+    if (!std::isnan(near_v)) near_c = {0.5 * (uAtRow(hy.lp, hy.ld, near_v) + uAtRow(hy.rp, hy.rd, near_v)), near_v};
+    if (!std::isnan(far_v)) far_c = {0.5 * (uAtRow(hy.lp, hy.ld, far_v) + uAtRow(hy.rp, hy.rd, far_v)), far_v};
+    const double ex = p_.corner_exclusion_px;
+    for (int pass = 0; pass < 2; ++pass) {
+      const Vector2d lp = hy.left ? hy.left->centroid : hy.lp, ld = hy.left ? hy.left->direction : hy.ld;
+      const Vector2d rp = hy.right ? hy.right->centroid : hy.rp, rd = hy.right ? hy.right->direction : hy.rd;
+      // End lines between the edges. Along +d (to the right); normal (-d.y, d.x)
+      // points down for d = (1, 0): near: pavement (up) to grass (down): derivative
+      // sign = polarity; far: the opposite.
+      auto endLine = [&](const Sampler& smp, const Vector2d& c, const Vector2d& d, double sign, double* fraction) {
+        const auto a = intersectRays(c, d, lp, ld), b = intersectRays(c, d, rp, rd);
+        if (!a || !b) return std::optional<ImageLine>();
+        const double ta = d.dot(*a - c), tb = d.dot(*b - c);
+        const double e = std::min(ex, 0.2 * std::abs(tb - ta));
+        auto line = refine(smp, c, d, std::min(ta, tb) + e, std::max(ta, tb) - e, sign, fraction);
+        // Its points must spread across the runway, not bunch at one side.
+        if (line && std::abs(d.dot(line->centroid - c) - 0.5 * (ta + tb)) > 0.2 * std::abs(tb - ta)) line.reset();
+        return line;
+      };
+      if (!std::isnan(near_v)) {
+        hy.near_line = endLine(s_, near_c, near_d, hy.polarity, &hy.fraction_near);
+        if (hy.near_line) {
+          near_c = hy.near_line->centroid;
+          near_d = hy.near_line->direction;
+        }
+      }
+      if (!std::isnan(far_v)) {
+        hy.far_line = endLine(s_, far_c, far_d, -hy.polarity, &hy.fraction_far);
+        if (hy.far_line) {
+          far_c = hy.far_line->centroid;
+          far_d = hy.far_line->direction;
+        }
+      }
+      // Edges between the end lines (or the image border): along the upward
+      // direction; normal (-d.y, d.x) points right for d = (0, -1)... rightOf(d)
+      // = (-d.y, d.x) is the image right. Left edge: grass (left) to pavement
+      // (right): derivative along the right normal = -polarity.
+      auto edgeLine = [&](const Vector2d& p, const Vector2d& d, double sign, double* fraction) {
+        double t_lo = -1e9, t_hi = 1e9;  // along d (upwards)
+        auto clip = [&](const Vector2d& c, const Vector2d& e, bool lower) {
+          if (const auto x = intersectRays(p, d, c, e)) {
+            const double t = d.dot(*x - p);
+            if (lower)
+              t_lo = std::max(t_lo, t + ex);
+            else
+              t_hi = std::min(t_hi, t - ex);
+          }
+        };
+        if (hy.near_line || !std::isnan(near_v)) clip(near_c, near_d, true);
+        if (hy.far_line || !std::isnan(far_v)) clip(far_c, far_d, false);
+        // Never past the vanishing point, and within the image.
+        t_hi = std::min(t_hi, d.dot(hy.vp - p) - 2.0);
+        const double big = 4.0 * (width_ + height_);
+        t_lo = std::max(t_lo, -big);
+        t_hi = std::min(t_hi, big);
+        // Clip to the sampled region along the line.
+        double a = t_lo, b = t_hi;
+        const double x0 = s_.offset.x + 1.0, x1 = s_.offset.x + s_.img.cols - 2.0;
+        const double y0 = s_.offset.y + 1.0, y1 = s_.offset.y + s_.img.rows - 2.0;
+        for (int axis = 0; axis < 2; ++axis) {
+          const double o = axis == 0 ? p.x() : p.y(), dd = axis == 0 ? d.x() : d.y();
+          const double lo = axis == 0 ? x0 : y0, hi = axis == 0 ? x1 : y1;
+          if (std::abs(dd) < 1e-12) {
+            if (o < lo || o > hi) return std::optional<ImageLine>();
+            continue;
+          }
+          double ta = (lo - o) / dd, tb = (hi - o) / dd;
+          if (ta > tb) std::swap(ta, tb);
+          a = std::max(a, ta);
+          b = std::min(b, tb);
+        }
+        return refine(s_, p, d, a, b, sign, fraction);
+      };
+      hy.left = edgeLine(lp, ld, -hy.polarity, &hy.fraction_left);
+      hy.right = edgeLine(rp, rd, hy.polarity, &hy.fraction_right);
+      if (!hy.left || !hy.right) return false;
+    }
+    // An end line crosses the runway: it must be near the perpendicular of
+    // the edges' bisector (a fit that slid onto an edge's points is not).
+    const Vector2d bis = (hy.left->direction + hy.right->direction).normalized();
+    const double max_lean = std::sin(p_.max_end_lean_deg * kPi / 180.0);
+    if (hy.near_line && std::abs(hy.near_line->direction.dot(bis)) > max_lean) hy.near_line.reset();
+    if (hy.far_line && std::abs(hy.far_line->direction.dot(bis)) > max_lean) hy.far_line.reset();
+    if (!hy.near_line && !hy.far_line) return false;
+    if (!hy.near_line) {
+      // Only the far end: the near end must be below the image, the pavement
+      // filling its lower part (over the threshold, on the runway).
+      const double v_low = s_.offset.y + s_.img.rows - 1.0;
+      const double w_low = uAtRow(hy.right->centroid, hy.right->direction, v_low) -
+                           uAtRow(hy.left->centroid, hy.left->direction, v_low);
+      if (!(w_low >= 0.25 * width_)) return false;
+    }
+    if (hy.near_line && hy.far_line) {
+      // A runway seen from the approach is longer in the image than its near
+      // end is wide (length/width >= 20 and a glide path >= 2.5 deg give a
+      // ratio near 1 or more); a town band or a field on the horizon is not.
+      const Vector2d nl = *intersectRays(hy.near_line->centroid, hy.near_line->direction, hy.left->centroid, hy.left->direction);
+      const Vector2d nr = *intersectRays(hy.near_line->centroid, hy.near_line->direction, hy.right->centroid, hy.right->direction);
+      const double near_width = (nr - nl).norm();
+      const double depth = std::abs(hy.far_line->distance(0.5 * (nl + nr)));
+      if (depth < p_.min_aspect * near_width) return false;
+    }
+    return hy.near_line || hy.far_line;
+  }
+
+ private:
+  const DetectorParams& p_;
+  Sampler s_, grey_;
+  int width_, height_;
+  bool vegetation_;
+};
+
+/// Merges collinear segments of the same polarity (greedy, by length).
+std::vector<Segment> mergeSegments(std::vector<Segment> segs) {
+  std::sort(segs.begin(), segs.end(), [](const Segment& a, const Segment& b) { return a.length > b.length; });
+  std::vector<Segment> out;
+  std::vector<bool> used(segs.size(), false);
+  for (std::size_t i = 0; i < segs.size(); ++i) {
+    if (used[i]) continue;
+    Segment m = segs[i];
+    const Vector2d n = rightOf(m.dir);
+    double t_lo = 0.0, t_hi = m.length;
+    double contrast_sum = m.contrast * m.length, length_sum = m.length;
+    for (std::size_t j = i + 1; j < segs.size(); ++j) {
+      if (used[j] || (segs[j].contrast > 0.0) != (m.contrast > 0.0)) continue;
+      if (std::abs(segs[j].dir.dot(m.dir)) < std::cos(2.0 * kPi / 180.0)) continue;
+      if (std::abs(n.dot(segs[j].a - m.a)) > 1.5 || std::abs(n.dot(segs[j].b - m.a)) > 1.5) continue;
+      used[j] = true;
+      t_lo = std::min({t_lo, m.dir.dot(segs[j].a - m.a), m.dir.dot(segs[j].b - m.a)});
+      t_hi = std::max({t_hi, m.dir.dot(segs[j].a - m.a), m.dir.dot(segs[j].b - m.a)});
+      contrast_sum += segs[j].contrast * segs[j].length;
+      length_sum += segs[j].length;
+    }
+    const Vector2d a = m.a + t_lo * m.dir, b = m.a + t_hi * m.dir;
+    m.a = a;
+    m.b = b;
+    m.length = t_hi - t_lo;
+    m.contrast = contrast_sum / length_sum;
+    out.push_back(m);
+  }
+  return out;
+}
+
+double confidenceOf(const Hypothesis& hy, const ImageLine& edge, double edge_fraction, const ImageLine& end,
+                    double end_fraction, double min_contrast) {
+  (void)edge;
+  (void)end;
+  const double support = std::min(edge_fraction, end_fraction);
+  const double contrast = std::clamp(hy.contrast / (3.0 * min_contrast), 0.0, 1.0);
+  return std::clamp(support, 0.0, 1.0) * (0.5 + 0.5 * contrast);
+}
+
+}  // namespace
+
+const std::vector<ParameterInfo>& parameterTable() {
+  using P = DetectorParams;
+  static const std::vector<ParameterInfo> table = {
+      {"channel", &P::channel, 0, 1, true,
+       "contrast image: 0 grey (luma), 1 vegetation index 2 max(G - B, 0) (pavement, paint and concrete are grey, "
+       "grass is green); grey input images always use 0"},
+      {"blur_sigma_px", &P::blur_sigma_px, 0, 5, false, "Gaussian smoothing of the contrast image (px; 0: none)"},
+      {"binarize", &P::binarize, 0, 1, true,
+       "vegetation channel: 1 takes the straight pieces of the outlines of the binarised pavement mask "
+       "(contrast <= max_pavement_level), 0 the probabilistic Hough segments of Canny edges of the contrast image"},
+      {"polygon_epsilon_px", &P::polygon_epsilon_px, 0.3, 10, false,
+       "binarised mask: tolerance of the polygon approximation of its outlines (px)"},
+      {"closing_px", &P::closing_px, 0, 10, true,
+       "radius of the morphological closing of the pavement mask (px; 0: none)"},
+      {"canny_low", &P::canny_low, 1, 500, false, "Canny low hysteresis threshold (Sobel magnitude, 8-bit units)"},
+      {"canny_high", &P::canny_high, 1, 1000, false, "Canny high hysteresis threshold (>= canny_low)"},
+      {"hough_threshold", &P::hough_threshold, 2, 500, true, "votes a probabilistic Hough segment needs"},
+      {"hough_min_length_px", &P::hough_min_length_px, 2, 2000, false, "shortest Hough segment kept (px)"},
+      {"hough_max_gap_px", &P::hough_max_gap_px, 0, 100, false, "largest gap bridged within a Hough segment (px)"},
+      {"min_edge_angle_deg", &P::min_edge_angle_deg, 0, 80, false,
+       "smallest angle of a runway edge with the image horizontal (deg)"},
+      {"tilt_scale_deg", &P::tilt_scale_deg, 1, 180, false,
+       "cold start: a pair of edges whose bisector leans t from the image vertical scores exp(-(t / this)^2) "
+       "(the runway being approached points at the camera; a parallel runway or a taxiway does not)"},
+      {"min_width_px", &P::min_width_px, 1, 2000, false, "narrowest runway end (px) a detection may have"},
+      {"min_contrast", &P::min_contrast, 1, 255, false,
+       "smallest grass-to-pavement step in the contrast image (units of the 8-bit contrast image)"},
+      {"max_pavement_level", &P::max_pavement_level, 0, 255, false,
+       "vegetation channel only: the pavement side of an edge and the runway interior are below this level "
+       "(asphalt, concrete and paint have G - B near 0; fog, being grey, keeps them there)"},
+      {"profile_half_px", &P::profile_half_px, 1.5, 20, false,
+       "half length of the profiles across a line that locate its edge points (px)"},
+      {"profile_step_px", &P::profile_step_px, 0.25, 20, false, "spacing of the profiles along a line (px)"},
+      {"corner_exclusion_px", &P::corner_exclusion_px, 0, 20, false,
+       "profiles keep this far from a corner, where the two lines' edges blur together (px)"},
+      {"max_residual_px", &P::max_residual_px, 0.2, 10, false,
+       "edge points farther than this from the fitted line are outliers (px)"},
+      {"min_line_points", &P::min_line_points, 2, 1000, true, "fewest inlier edge points of a refined line"},
+      {"track_sigma_scale", &P::track_sigma_scale, 1, 20, false,
+       "tracking: the search region extends this many prior sigmas around the predicted corners, and "
+       "detections farther than this (Mahalanobis) from their prediction are dropped"},
+      {"track_margin_px", &P::track_margin_px, 0, 500, false, "tracking: margin added to the search region (px)"},
+      {"sigma_floor_px", &P::sigma_floor_px, 0, 5, false, "lower bound of a line fit's residual sigma (px)"},
+      {"covariance_scale", &P::covariance_scale, 0.01, 100, false,
+       "factor applied to the fitted corner covariance (set by tuning for normalised errors near 1 per dof)"},
+      {"max_end_lean_deg", &P::max_end_lean_deg, 1, 80, false,
+       "an end line (threshold, far end) leaning more than this from the perpendicular of the edges' bisector "
+       "is rejected (deg)"},
+      {"min_aspect", &P::min_aspect, 0, 100, false,
+       "smallest ratio of the runway's image depth (near to far end) to its near-end width when both ends are "
+       "seen (a runway on a 3 deg path is several times deeper than wide; a town band on the horizon is not)"},
+      {"min_corner_angle_deg", &P::min_corner_angle_deg, 0, 89, false,
+       "an edge and an end line crossing at a smaller angle give no corner (deg): the far end seen from the "
+       "runway, where a quantised end row moves the corner along the edge by several pixels"},
+      {"max_sigma_px", &P::max_sigma_px, 0.1, 1000, false,
+       "corners whose reported sigma (major axis) exceeds this are not reported (px); an edge meeting its end "
+       "line at a grazing angle, as the far end seen from the runway, gives such corners"},
+      {"min_confidence", &P::min_confidence, 0, 1, false, "corners below this confidence are not reported"},
+  };
+  return table;
+}
+
+void validate(const DetectorParams& p) {
+  for (const auto& info : parameterTable()) {
+    const double v = p.*info.member;
+    if (!(v >= info.min && v <= info.max) || (info.integer && v != std::round(v))) {
+      char msg[256];
+      std::snprintf(msg, sizeof msg, "detector parameter %s = %g is out of range (accepted: %s in [%g, %g])",
+                    info.name, v, info.integer ? "an integer" : "a number", info.min, info.max);
+      throw std::invalid_argument(msg);
+    }
+  }
+  if (p.canny_high < p.canny_low)
+    throw std::invalid_argument("detector parameter canny_high = " + std::to_string(p.canny_high) +
+                                " is below canny_low = " + std::to_string(p.canny_low) + " (accepted: >= canny_low)");
+}
+
+void setParameter(DetectorParams& p, const std::string& name, double value) {
+  std::string names;
+  for (const auto& info : parameterTable()) {
+    if (name == info.name) {
+      DetectorParams trial = p;
+      trial.*info.member = value;
+      for (const auto& other : parameterTable())  // range of this one only; pairs are checked by validate()
+        if (&other == &info && (!(value >= info.min && value <= info.max) || (info.integer && value != std::round(value)))) {
+          char msg[256];
+          std::snprintf(msg, sizeof msg, "detector parameter %s = %g is out of range (accepted: %s in [%g, %g])",
+                        info.name, value, info.integer ? "an integer" : "a number", info.min, info.max);
+          throw std::invalid_argument(msg);
+        }
+      p = trial;
+      return;
+    }
+    names += names.empty() ? info.name : std::string(", ") + info.name;
+  }
+  throw std::invalid_argument("unknown detector parameter '" + name + "' (accepted: " + names + ")");
+}
+
+ImageLine fitLine(const std::vector<Vector2d>& points, const std::vector<double>& weights, double sigma_floor_px) {
+  if (points.size() < 2 || weights.size() != points.size())
+    throw std::invalid_argument("fitLine: needs at least 2 points with one weight each");
+  double sw = 0.0;
+  Vector2d mean = Vector2d::Zero();
+  for (std::size_t i = 0; i < points.size(); ++i) {
+    sw += weights[i];
+    mean += weights[i] * points[i];
+  }
+  if (!(sw > 0.0)) throw std::invalid_argument("fitLine: weights must be positive");
+  mean /= sw;
+  Eigen::Matrix2d scatter = Eigen::Matrix2d::Zero();
+  for (std::size_t i = 0; i < points.size(); ++i) {
+    const Vector2d d = points[i] - mean;
+    scatter += weights[i] * d * d.transpose();
+  }
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> eig(scatter);
+  ImageLine line;
+  line.centroid = mean;
+  line.direction = eig.eigenvectors().col(1).normalized();
+  const Vector2d n = line.normal();
+  double sr2 = 0.0, st2 = 0.0;
+  for (std::size_t i = 0; i < points.size(); ++i) {
+    const double r = n.dot(points[i] - mean), t = line.direction.dot(points[i] - mean);
+    sr2 += weights[i] * r * r;
+    st2 += weights[i] * t * t;
+  }
+  const auto count = static_cast<double>(points.size());
+  // Effective sample size of the weights (Kish), for the variance of the mean.
+  double sw2 = 0.0;
+  for (double w : weights) sw2 += w * w;
+  const double n_eff = sw * sw / sw2;
+  const double dof = std::max(1.0, count - 2.0);
+  double sigma2 = sr2 / sw * count / dof;
+  sigma2 = std::max(sigma2, sigma_floor_px * sigma_floor_px);
+  line.rms_px = std::sqrt(sr2 / sw);
+  line.points = static_cast<int>(points.size());
+  line.var_offset_px2 = sigma2 / n_eff;
+  line.var_theta_rad2 = st2 > 0.0 ? sigma2 / (st2 / sw * n_eff) : 1e6;
+  return line;
+}
+
+std::optional<Vector2d> intersect(const ImageLine& a, const ImageLine& b, Eigen::Matrix2d* cov) {
+  const auto x = intersectRays(a.centroid, a.direction, b.centroid, b.direction);
+  if (!x) return std::nullopt;
+  if (std::abs(a.direction.x() * b.direction.y() - a.direction.y() * b.direction.x()) < 1e-3) return std::nullopt;
+  if (cov) {
+    // n_a . dX = da, n_b . dX = db with da, db the lines' independent
+    // perpendicular errors at X.
+    Eigen::Matrix2d N;
+    N.row(0) = a.normal().transpose();
+    N.row(1) = b.normal().transpose();
+    const Eigen::Matrix2d Ni = N.inverse();
+    const Eigen::Matrix2d D = Eigen::Vector2d(a.perpendicularVariance(*x), b.perpendicularVariance(*x)).asDiagonal();
+    *cov = Ni * D * Ni.transpose();
+  }
+  return x;
+}
+
+const CornerDetection* Detection::find(RunwayCorner c) const {
+  for (const auto& d : corners)
+    if (d.corner == c) return &d;
+  return nullptr;
+}
+
+RunwayDetector::RunwayDetector(DetectorParams params) : params_(params) { validate(params_); }
+
+Detection RunwayDetector::detect(const cv::Mat& image, const std::vector<CornerPrior>& priors) const {
+  const auto t_start = std::chrono::steady_clock::now();
+  const DetectorParams& p = params_;
+  Detection out;
+  out.tracking = !priors.empty();
+  auto finish = [&](const std::string& reason) {
+    out.reason = reason;
+    out.time_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t_start).count();
+    return out;
+  };
+  if (image.empty() || image.depth() != CV_8U || (image.channels() != 1 && image.channels() != 3))
+    throw std::invalid_argument("detect: expected an 8-bit grey or BGR image");
+  const int width = image.cols, height = image.rows;
+
+  // Search region.
+  cv::Rect roi(0, 0, width, height);
+  if (!priors.empty()) {
+    double u0 = 1e18, u1 = -1e18, v0 = 1e18, v1 = -1e18;
+    for (const auto& pr : priors) {
+      if (!pr.uv.allFinite() || !pr.cov_px2.allFinite()) throw std::invalid_argument("detect: prior is not finite");
+      const double su = std::sqrt(std::max(pr.cov_px2(0, 0), 0.0)), sv = std::sqrt(std::max(pr.cov_px2(1, 1), 0.0));
+      const double mu = p.track_sigma_scale * su + p.track_margin_px, mv = p.track_sigma_scale * sv + p.track_margin_px;
+      u0 = std::min(u0, pr.uv.x() - mu);
+      u1 = std::max(u1, pr.uv.x() + mu);
+      v0 = std::min(v0, pr.uv.y() - mv);
+      v1 = std::max(v1, pr.uv.y() + mv);
+    }
+    const int x0 = std::clamp(static_cast<int>(std::floor(u0)), 0, width), x1 = std::clamp(static_cast<int>(std::ceil(u1)) + 1, 0, width);
+    const int y0 = std::clamp(static_cast<int>(std::floor(v0)), 0, height), y1 = std::clamp(static_cast<int>(std::ceil(v1)) + 1, 0, height);
+    if (x1 - x0 < 8 || y1 - y0 < 8) return finish("the predicted corners are outside the image");
+    roi = cv::Rect(x0, y0, x1 - x0, y1 - y0);
+  }
+
+  // Contrast image of the region (float) and its 8-bit version for Canny.
+  const cv::Mat region = image(roi);
+  cv::Mat c8;
+  const bool vegetation = p.channel >= 0.5 && image.channels() == 3;
+  if (vegetation) {
+    cv::Mat ch[3];
+    cv::split(region, ch);  // B, G, R
+    cv::subtract(ch[1], ch[0], c8);  // saturates at 0
+    c8.convertTo(c8, CV_8U, 2.0);
+  } else if (image.channels() == 3) {
+    cv::cvtColor(region, c8, cv::COLOR_BGR2GRAY);
+  } else {
+    c8 = region.clone();
+  }
+  if (p.blur_sigma_px > 0.05) cv::GaussianBlur(c8, c8, cv::Size(0, 0), p.blur_sigma_px);
+  cv::Mat cf;
+  c8.convertTo(cf, CV_32F);
+  std::vector<cv::Vec4i> lines;
+  if (vegetation && p.binarize >= 0.5) {
+    // Thesis 4.3 backbone, with the pavement mask (low vegetation index)
+    // outlined exactly: field boundaries and grass texture vanish, and the
+    // mask's outlines, approximated by polygons, give the straight pieces
+    // (more reliable on a clean mask than the probabilistic Hough transform,
+    // which misses short edges of a distant runway).
+    cv::Mat mask;
+    cv::threshold(c8, mask, p.max_pavement_level, 255, cv::THRESH_BINARY_INV);
+    if (p.closing_px >= 1.0) {
+      const int k = 2 * static_cast<int>(p.closing_px) + 1;
+      cv::morphologyEx(mask, mask, cv::MORPH_CLOSE, cv::getStructuringElement(cv::MORPH_RECT, {k, k}));
+    }
+    std::vector<std::vector<cv::Point>> contours;
+    cv::findContours(mask, contours, cv::RETR_LIST, cv::CHAIN_APPROX_SIMPLE);
+    std::vector<cv::Point> poly;
+    for (const auto& contour : contours) {
+      if (contour.size() < 3) continue;
+      cv::approxPolyDP(contour, poly, p.polygon_epsilon_px, true);
+      for (std::size_t i = 0; i < poly.size(); ++i) {
+        const cv::Point a = poly[i], b = poly[(i + 1) % poly.size()];
+        const double len = std::hypot(double(b.x - a.x), double(b.y - a.y));
+        // Image-border pieces of a region cut by the search window are not edges.
+        const bool on_border = (a.x == b.x && (a.x == 0 || a.x == mask.cols - 1)) ||
+                               (a.y == b.y && (a.y == 0 || a.y == mask.rows - 1));
+        if (len >= p.hough_min_length_px && !on_border) lines.push_back({a.x, a.y, b.x, b.y});
+      }
+    }
+  } else {
+    cv::Mat edges;
+    cv::Canny(c8, edges, p.canny_low, p.canny_high, 3, true);
+    cv::HoughLinesP(edges, lines, 1.0, kPi / 360.0, static_cast<int>(p.hough_threshold), p.hough_min_length_px,
+                    p.hough_max_gap_px);
+  }
+  const Sampler sampler{cf, roi.tl()};
+
+  std::vector<Segment> segs;
+  const double min_angle = p.min_edge_angle_deg * kPi / 180.0;
+  for (const auto& l : lines) {
+    Segment s;
+    s.a = {l[0] + roi.x, l[1] + roi.y};
+    s.b = {l[2] + roi.x, l[3] + roi.y};
+    if (s.a.y() < s.b.y()) std::swap(s.a, s.b);
+    const Vector2d d = s.b - s.a;
+    s.length = d.norm();
+    if (s.length < 1.0) continue;
+    s.dir = d / s.length;
+    if (std::asin(std::min(1.0, -s.dir.y())) < min_angle) continue;
+    const Vector2d r = rightOf(s.dir);
+    double left = 0.0, right = 0.0;
+    for (double f : {0.25, 0.5, 0.75}) {
+      const Vector2d c = s.a + f * d;
+      left += sampler(c - 2.5 * r);
+      right += sampler(c + 2.5 * r);
+    }
+    s.contrast = (left - right) / 3.0;
+    if (std::abs(s.contrast) < 0.5 * p.min_contrast) continue;
+    // Vegetation channel: one side must be pavement (the lower one, near 0).
+    if (vegetation && std::min(left, right) / 3.0 > p.max_pavement_level) continue;
+    segs.push_back(s);
+  }
+  segs = mergeSegments(std::move(segs));
+  if (segs.size() > 300) segs.resize(300);  // longest first
+
+  // Edge pairs.
+  cv::Mat gf;
+  if (vegetation) {
+    cv::Mat g8;
+    cv::cvtColor(region, g8, cv::COLOR_BGR2GRAY);
+    if (p.blur_sigma_px > 0.05) cv::GaussianBlur(g8, g8, cv::Size(0, 0), p.blur_sigma_px);
+    g8.convertTo(gf, CV_32F);
+  } else {
+    gf = cf;
+  }
+  const Pipeline pipeline(p, cf, gf, roi.tl(), width, height, vegetation);
+  std::vector<Hypothesis> hyps;
+  const std::vector<double> polarities = vegetation ? std::vector<double>{1.0} : std::vector<double>{1.0, -1.0};
+  for (double pol : polarities)
+    for (const Segment& L : segs) {
+      if (pol * L.contrast < 0.5 * p.min_contrast) continue;  // grass (left) vs pavement (right)
+      for (const Segment& R : segs) {
+        if (&L == &R || -pol * R.contrast < 0.5 * p.min_contrast) continue;
+        const auto vp = intersectRays(L.a, L.dir, R.a, R.dir);
+        if (!vp) continue;
+        const double v_bot = std::max(L.a.y(), R.a.y());
+        const double v_top = std::min(L.b.y(), R.b.y());
+        if (!(vp->y() < v_top - 1.0)) continue;
+        const double w_bot = uAtRow(R.a, R.dir, v_bot) - uAtRow(L.a, L.dir, v_bot);
+        if (!(w_bot >= p.min_width_px)) continue;
+        // The segments must overlap in rows or nearly (one edge seen in pieces).
+        const double overlap = std::min(L.a.y(), R.a.y()) - std::max(L.b.y(), R.b.y());
+        if (overlap < -0.5 * (L.length + R.length)) continue;
+        Hypothesis h;
+        h.lp = L.a;
+        h.ld = L.dir;
+        h.rp = R.a;
+        h.rd = R.dir;
+        h.vp = *vp;
+        h.polarity = pol;
+        h.v_lo = std::max(v_top, vp->y() + 1.0);
+        h.v_hi = v_bot;
+        // Interior/exterior at a few rows.
+        int good = 0, rows = 0;
+        for (int k = 0; k < 6; ++k) {
+          const double v = h.v_lo + (h.v_hi - h.v_lo) * (k + 0.5) / 6.0;
+          double in, ex;
+          if (!pipeline.rowSample(h, v, &in, &ex)) continue;
+          ++rows;
+          if (pol * (ex - in) > p.min_contrast && (!vegetation || in <= p.max_pavement_level)) ++good;
+        }
+        if (rows == 0 || good * 3 < rows * 2) continue;
+        const Vector2d bis = (L.dir + R.dir).normalized();
+        const double tilt = std::acos(std::clamp(-bis.y(), -1.0, 1.0));
+        double score = (L.length + R.length) * (std::abs(L.contrast) + std::abs(R.contrast)) *
+                       static_cast<double>(good) / rows * std::exp(-std::pow(tilt / (p.tilt_scale_deg * kPi / 180.0), 2));
+        if (!priors.empty()) {
+          // Distance of the predicted corners to the edge lines, in prior sigmas.
+          double m = 0.0;
+          for (const auto& pr : priors) {
+            const bool is_left = pr.corner == RunwayCorner::NearLeft || pr.corner == RunwayCorner::FarLeft;
+            const Vector2d& a = is_left ? L.a : R.a;
+            const Vector2d& d = is_left ? L.dir : R.dir;
+            const Vector2d n = rightOf(d);
+            const double dist = n.dot(pr.uv - a);
+            const double var = n.dot(pr.cov_px2 * n) + 1.0;
+            m += dist * dist / var;
+          }
+          m /= static_cast<double>(priors.size());
+          if (m > p.track_sigma_scale * p.track_sigma_scale) continue;
+          score *= std::exp(-0.5 * m);
+        }
+        h.score = score;
+        hyps.push_back(h);
+      }
+    }
+  if (hyps.empty()) return finish(segs.empty() ? "no edge segment" : "no pair of runway edges");
+  std::sort(hyps.begin(), hyps.end(), [](const Hypothesis& a, const Hypothesis& b) { return a.score > b.score; });
+
+  // Refine the best few distinct hypotheses; keep the first that completes
+  // (the score order is the preference order).
+  const Hypothesis* chosen = nullptr;
+  std::vector<Hypothesis> done;
+  for (std::size_t i = 0; i < hyps.size() && done.size() < 6; ++i) {
+    bool duplicate = false;
+    for (const auto& d : done)
+      if (std::abs(d.vp.x() - hyps[i].vp.x()) < 3.0 && std::abs(d.vp.y() - hyps[i].vp.y()) < 3.0 &&
+          std::abs(d.ld.dot(hyps[i].ld)) > 0.9995 && std::abs(d.rd.dot(hyps[i].rd)) > 0.9995)
+        duplicate = true;
+    if (duplicate) continue;
+    Hypothesis h = hyps[i];
+    const bool ok = pipeline.complete(h);
+    done.push_back(h);
+    if (ok) {
+      chosen = &done.back();
+      break;
+    }
+  }
+  if (!chosen) return finish("no runway end found between the edge pairs");
+  const Hypothesis& h = *chosen;
+  out.left = h.left;
+  out.right = h.right;
+  out.near_line = h.near_line;
+  out.far_line = h.far_line;
+
+  auto addCorner = [&](RunwayCorner c, const ImageLine& edge, double ef, const ImageLine& end, double nf) {
+    Eigen::Matrix2d cov;
+    const auto x = intersect(edge, end, &cov);
+    if (!x || !x->allFinite()) return;
+    if (!(x->x() >= 0.0 && x->x() <= width - 1.0 && x->y() >= 0.0 && x->y() <= height - 1.0)) return;
+    // The lines must cross at a well-conditioned angle.
+    const double sin_angle = std::abs(edge.direction.x() * end.direction.y() - edge.direction.y() * end.direction.x());
+    if (sin_angle < std::sin(p.min_corner_angle_deg * kPi / 180.0)) return;
+    CornerDetection d;
+    d.corner = c;
+    d.uv = *x;
+    d.cov_px2 = p.covariance_scale * cov;
+    // An ill-conditioned corner (an edge meeting its end line at a grazing
+    // angle, as the far end seen from the runway) is not reported.
+    if (!(std::sqrt(Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d>(d.cov_px2).eigenvalues()(1)) <= p.max_sigma_px))
+      return;
+    d.confidence = confidenceOf(h, edge, ef, end, nf, p.min_contrast);
+    if (d.confidence < p.min_confidence) return;
+    for (const auto& pr : priors)
+      if (pr.corner == c) {
+        const Vector2d e = d.uv - pr.uv;
+        const double m2 = e.dot((pr.cov_px2 + d.cov_px2).inverse() * e);
+        if (!(m2 <= p.track_sigma_scale * p.track_sigma_scale)) return;
+      }
+    out.corners.push_back(d);
+  };
+  if (h.near_line) {
+    addCorner(RunwayCorner::NearLeft, *h.left, h.fraction_left, *h.near_line, h.fraction_near);
+    addCorner(RunwayCorner::NearRight, *h.right, h.fraction_right, *h.near_line, h.fraction_near);
+  }
+  if (h.far_line) {
+    addCorner(RunwayCorner::FarLeft, *h.left, h.fraction_left, *h.far_line, h.fraction_far);
+    addCorner(RunwayCorner::FarRight, *h.right, h.fraction_right, *h.far_line, h.fraction_far);
+  }
+  // A runway end narrower than min_width_px is not a detection.
+  if (out.corners.size() >= 2) {
+    const auto* nl = out.find(RunwayCorner::NearLeft);
+    const auto* nr = out.find(RunwayCorner::NearRight);
+    if (nl && nr && (nr->uv - nl->uv).norm() < p.min_width_px) out.corners.clear();
+  }
+  return finish(out.corners.empty() ? "runway found but no corner inside the image" : "");
+}
+
+}  // namespace hybridnav::vision
