@@ -588,8 +588,20 @@ Detection RunwayDetector::detect(const cv::Mat& image, const std::vector<CornerP
       v0 = std::min(v0, pr.uv.y() - mv);
       v1 = std::max(v1, pr.uv.y() + mv);
     }
-    const int x0 = std::clamp(static_cast<int>(std::floor(u0)), 0, width), x1 = std::clamp(static_cast<int>(std::ceil(u1)) + 1, 0, width);
-    const int y0 = std::clamp(static_cast<int>(std::floor(v0)), 0, height), y1 = std::clamp(static_cast<int>(std::ceil(v1)) + 1, 0, height);
+    // Without a near-corner prediction the threshold is under the nose: the
+    // runway fills the image below the far end, down to the bottom.
+    const bool near_predicted = std::any_of(priors.begin(), priors.end(), [](const CornerPrior& pr) {
+      return pr.corner == RunwayCorner::NearLeft || pr.corner == RunwayCorner::NearRight;
+    });
+    if (!near_predicted) {
+      v1 = height;
+      u0 = std::min(u0, 0.0);
+      u1 = std::max(u1, static_cast<double>(width));
+    }
+    const int x0 = std::clamp(static_cast<int>(std::floor(u0)), 0, width);
+    const int x1 = std::clamp(static_cast<int>(std::ceil(u1)) + 1, 0, width);
+    const int y0 = std::clamp(static_cast<int>(std::floor(v0)), 0, height);
+    const int y1 = std::clamp(static_cast<int>(std::ceil(v1)) + 1, 0, height);
     if (x1 - x0 < 8 || y1 - y0 < 8) return finish("the predicted corners are outside the image");
     roi = cv::Rect(x0, y0, x1 - x0, y1 - y0);
   }

@@ -1,0 +1,241 @@
+// Geometry of the detector (line fits, intersections and their covariance),
+// pixel-to-angle conversion with and without distortion, the detector on
+// synthetic runways, and a regression test on stored rendered LFBO frames.
+#include <Eigen/Eigenvalues>
+#include <catch2/catch.hpp>
+#include <cmath>
+#include <opencv2/imgproc.hpp>
+#include <random>
+#include <string>
+
+#include "hybridnav/geometry/video_measurement.hpp"
+#include "hybridnav/vision/detector.hpp"
+#include "hybridnav/vision/evaluation.hpp"
+
+using namespace hybridnav;
+using vision::ImageLine;
+using Eigen::Matrix2d;
+using Eigen::Vector2d;
+
+namespace {
+
+ImageLine exactLine(const Vector2d& c, double angle_rad, double var_offset, double var_theta) {
+  ImageLine l;
+  l.centroid = c;
+  l.direction = {std::cos(angle_rad), std::sin(angle_rad)};
+  l.var_offset_px2 = var_offset;
+  l.var_theta_rad2 = var_theta;
+  return l;
+}
+
+/// A runway trapezoid on grass, anti-aliased by drawing at 8x and averaging
+/// down (area coverage), BGR: grass green, asphalt grey.
+cv::Mat syntheticRunway(const std::array<Vector2d, 4>& corners /* NL, NR, FL, FR */, int width = 640,
+                        int height = 512) {
+  constexpr int kScale = 8;
+  cv::Mat big(height * kScale, width * kScale, CV_8UC3, cv::Scalar(60, 120, 95));  // B, G, R: grass
+  // Pixel-centre convention: pixel (i, j) of the small image covers
+  // [i - 0.5, i + 0.5); in the big image its sub-pixel k covers
+  // [(i - 0.5) + k / 8, ...], so x_big = (x + 0.5) * 8.
+  auto big_pt = [&](const Vector2d& p) {
+    return cv::Point(static_cast<int>(std::lround((p.x() + 0.5) * kScale * 16.0)),
+                     static_cast<int>(std::lround((p.y() + 0.5) * kScale * 16.0)));
+  };
+  const std::vector<cv::Point> poly = {big_pt(corners[0]), big_pt(corners[2]), big_pt(corners[3]), big_pt(corners[1])};
+  cv::fillConvexPoly(big, poly, cv::Scalar(90, 88, 88), cv::LINE_8, 4);  // 4 fractional bits
+  cv::Mat small;
+  cv::resize(big, small, cv::Size(width, height), 0.0, 0.0, cv::INTER_AREA);
+  return small;
+}
+
+}  // namespace
+
+TEST_CASE("fitLine recovers a line and its variances match the scatter", "[vision][geometry]") {
+  std::mt19937_64 rng(7);
+  std::normal_distribution<double> noise(0.0, 0.3);
+  const Vector2d c0(300.0, 200.0);
+  const double angle = 1.2;
+  const Vector2d d(std::cos(angle), std::sin(angle)), n(-d.y(), d.x());
+  double nees_offset = 0.0, nees_theta = 0.0;
+  constexpr int kTrials = 400;
+  for (int trial = 0; trial < kTrials; ++trial) {
+    std::vector<Vector2d> pts;
+    for (int i = -20; i <= 20; ++i) pts.push_back(c0 + i * 2.0 * d + noise(rng) * n);
+    const ImageLine l = vision::fitLine(pts, std::vector<double>(pts.size(), 1.0));
+    const double dtheta = std::asin(std::clamp(d.x() * l.direction.y() - d.y() * l.direction.x(), -1.0, 1.0));
+    const double doff = l.distance(c0);
+    nees_offset += doff * doff / l.var_offset_px2;
+    nees_theta += dtheta * dtheta / l.var_theta_rad2;
+    if (trial == 0) {
+      CHECK(std::abs(l.direction.dot(d)) == Approx(1.0).margin(1e-3));
+      CHECK(l.points == 41);
+      CHECK(l.rms_px == Approx(0.3).epsilon(0.35));
+    }
+  }
+  // Normalised squared errors average 1 (chi-square 1 dof, 400 trials: +- 0.14 at 2 sigma).
+  CHECK(nees_offset / kTrials == Approx(1.0).margin(0.2));
+  CHECK(nees_theta / kTrials == Approx(1.0).margin(0.2));
+  CHECK_THROWS_AS(vision::fitLine({Vector2d(1, 2)}, {1.0}), std::invalid_argument);
+}
+
+TEST_CASE("intersect: point and covariance against a Monte Carlo of the lines", "[vision][geometry]") {
+  const ImageLine a = exactLine({100.0, 100.0}, 0.3, 0.04, 1e-4);
+  const ImageLine b = exactLine({140.0, 80.0}, 1.9, 0.09, 4e-4);
+  Matrix2d cov;
+  const auto x = vision::intersect(a, b, &cov);
+  REQUIRE(x);
+  CHECK(std::abs(a.distance(*x)) < 1e-9);
+  CHECK(std::abs(b.distance(*x)) < 1e-9);
+  std::mt19937_64 rng(11);
+  std::normal_distribution<double> g(0.0, 1.0);
+  Matrix2d mc = Matrix2d::Zero();
+  constexpr int kTrials = 20000;
+  for (int k = 0; k < kTrials; ++k) {
+    auto perturb = [&](const ImageLine& l) {
+      ImageLine p = l;
+      const double dt = g(rng) * std::sqrt(l.var_theta_rad2);
+      const double c = std::cos(dt), s = std::sin(dt);
+      p.direction = {c * l.direction.x() - s * l.direction.y(), s * l.direction.x() + c * l.direction.y()};
+      p.centroid += g(rng) * std::sqrt(l.var_offset_px2) * l.normal();
+      return p;
+    };
+    const auto y = vision::intersect(perturb(a), perturb(b));
+    REQUIRE(y);
+    mc += (*y - *x) * (*y - *x).transpose();
+  }
+  mc /= kTrials;
+  CHECK((mc - cov).norm() / cov.norm() < 0.05);
+  // Parallel lines do not intersect.
+  CHECK_FALSE(vision::intersect(a, exactLine({0.0, 50.0}, 0.3, 0.0, 0.0)));
+}
+
+TEST_CASE("pixel to camera angles: the thesis convention, distortion and the Jacobian", "[vision][geometry]") {
+  geometry::CameraIntrinsics k;
+  k.fx = 1500.0;
+  k.fy = 1480.0;
+  k.cx = 640.2;
+  k.cy = 511.7;
+  const Vector2d uv(900.0, 300.0);
+  const Vector2d a = geometry::pixelToAngles(k, uv);
+  CHECK(std::tan(a.x()) == Approx((900.0 - 640.2) / 1500.0));
+  CHECK(std::tan(a.y()) == Approx((300.0 - 511.7) / 1480.0));
+  for (double k1 : {0.0, -0.2, 0.15}) {
+    k.k1 = k1;
+    k.k2 = k1 == 0.0 ? 0.0 : 0.05;
+    Matrix2d J;
+    const Vector2d alpha = geometry::pixelToAngles(k, uv, &J);
+    // Round trip through the projection.
+    CHECK((geometry::anglesToPixel(k, alpha) - uv).norm() < 1e-8);
+    // The ray of the pixel has the same angles.
+    const Eigen::Vector3d ray = k.ray(uv);
+    CHECK(std::atan(ray.x() / ray.z()) == Approx(alpha.x()).margin(1e-12));
+    CHECK(std::atan(ray.y() / ray.z()) == Approx(alpha.y()).margin(1e-12));
+    // Jacobian against central differences.
+    const double h = 1e-3;
+    for (int c = 0; c < 2; ++c) {
+      Vector2d e = Vector2d::Zero();
+      e[c] = h;
+      const Vector2d numeric = (geometry::pixelToAngles(k, uv + e) - geometry::pixelToAngles(k, uv - e)) / (2.0 * h);
+      CHECK((numeric - J.col(c)).norm() < 1e-9 * (1.0 + J.col(c).norm()) + 1e-11);
+    }
+    // Covariance carried through.
+    const Matrix2d cov_px = (Matrix2d() << 0.3, 0.05, 0.05, 0.2).finished();
+    const geometry::VideoAngleMeasurement m =
+        geometry::pixelMeasurement(k, 12.5, geometry::RunwayCorner::FarRight, uv, cov_px, 0.8);
+    CHECK((m.cov_rad2 - J * cov_px * J.transpose()).norm() < 1e-18);
+    CHECK(m.alpha_u_rad == Approx(alpha.x()));
+    CHECK(m.corner == geometry::RunwayCorner::FarRight);
+  }
+}
+
+TEST_CASE("detector parameters: table, validation and errors naming the parameter", "[vision][params]") {
+  vision::DetectorParams p;
+  CHECK_NOTHROW(vision::validate(p));
+  for (const auto& info : vision::parameterTable()) {
+    const double v = p.*info.member;
+    INFO(info.name);
+    CHECK(v >= info.min);
+    CHECK(v <= info.max);
+  }
+  vision::setParameter(p, "canny_low", 30.0);
+  CHECK(p.canny_low == 30.0);
+  CHECK_THROWS_WITH(vision::setParameter(p, "cany_low", 1.0), Catch::Contains("unknown detector parameter 'cany_low'") &&
+                                                                  Catch::Contains("canny_low"));
+  CHECK_THROWS_WITH(vision::setParameter(p, "channel", 3.0), Catch::Contains("channel = 3") && Catch::Contains("[0, 1]"));
+  CHECK_THROWS_WITH(vision::setParameter(p, "channel", 0.5), Catch::Contains("an integer"));
+  p.canny_high = 10.0;
+  CHECK_THROWS_WITH(vision::validate(p), Catch::Contains("canny_high"));
+}
+
+TEST_CASE("detector on a synthetic anti-aliased runway: sub-pixel corners, honest covariance", "[vision][detector]") {
+  // A runway seen from the approach: near end 60 px wide, far end 24 px, 120 px deep.
+  const std::array<Vector2d, 4> truth = {Vector2d(290.3, 400.6), Vector2d(350.1, 400.9), Vector2d(308.2, 280.4),
+                                         Vector2d(331.9, 280.2)};
+  const cv::Mat image = syntheticRunway(truth);
+  const vision::RunwayDetector detector;
+  const vision::Detection d = detector.detect(image);
+  INFO(d.reason);
+  REQUIRE(d.corners.size() == 4);
+  for (const auto& c : d.corners) {
+    const Vector2d e = c.uv - truth[static_cast<int>(c.corner)];
+    INFO(geometry::cornerName(c.corner) << " error " << e.transpose());
+    CHECK(e.norm() < 0.25);
+    const double sigma_max = std::sqrt(Eigen::SelfAdjointEigenSolver<Matrix2d>(c.cov_px2).eigenvalues()(1));
+    CHECK(sigma_max > 0.05);
+    CHECK(sigma_max < 1.0);
+    CHECK(c.confidence > 0.5);
+  }
+  SECTION("tracking near the truth finds the same corners, fast path") {
+    std::vector<vision::CornerPrior> priors;
+    for (int c = 0; c < 4; ++c)
+      priors.push_back({static_cast<geometry::RunwayCorner>(c), truth[c] + Vector2d(1.5, -1.0), Matrix2d::Identity() * 4.0});
+    const vision::Detection t = detector.detect(image, priors);
+    CHECK(t.tracking);
+    REQUIRE(t.corners.size() == 4);
+    for (const auto& c : t.corners) CHECK((c.uv - truth[static_cast<int>(c.corner)]).norm() < 0.25);
+  }
+  SECTION("a prediction far from the runway finds nothing (the gate)") {
+    const std::vector<vision::CornerPrior> priors = {
+        {geometry::RunwayCorner::NearLeft, Vector2d(100.0, 100.0), Matrix2d::Identity()},
+        {geometry::RunwayCorner::NearRight, Vector2d(150.0, 100.0), Matrix2d::Identity()}};
+    CHECK(detector.detect(image, priors).corners.empty());
+  }
+}
+
+TEST_CASE("no runway, no detection: grass, sky and a road that never ends", "[vision][detector]") {
+  cv::Mat image(512, 640, CV_8UC3, cv::Scalar(60, 120, 95));
+  image(cv::Rect(0, 0, 640, 200)).setTo(cv::Scalar(220, 170, 120));  // sky
+  const vision::RunwayDetector detector;
+  CHECK(detector.detect(image).corners.empty());
+  // A straight grey road from the bottom of the image to the horizon: no end, no runway.
+  const std::vector<cv::Point> road = {{300, 511}, {340, 511}, {322, 200}, {318, 200}};
+  cv::fillConvexPoly(image, road, cv::Scalar(90, 88, 88));
+  CHECK(detector.detect(image).corners.empty());
+  CHECK_THROWS_AS(detector.detect(cv::Mat()), std::invalid_argument);
+}
+
+TEST_CASE("regression on stored LFBO frames with their ground truth", "[vision][detector][regression]") {
+  // tests/data/lfbo_frames: frames 100 (turn, no runway in view), 560 (4.4 km),
+  // 620 (2.3 km) and 665 (750 m) of `hybridnav render --rate 2` on lfbo_approach.
+  const vision::Sequence sequence = vision::loadSequence(std::string(HYBRIDNAV_SOURCE_DIR) + "/tests/data/lfbo_frames");
+  REQUIRE(sequence.frames.size() == 4);
+  const vision::RunwayDetector detector;
+  const auto results = vision::runDetector(sequence, detector, {});
+  const auto frames = vision::evaluatedFrames(sequence, results);
+  CHECK(frames[0].result.corners.empty());  // no runway in view
+  double max_error = 0.0;
+  int found = 0;
+  for (std::size_t i = 1; i < frames.size(); ++i)
+    for (const auto& c : frames[i].result.corners) {
+      const auto& t = frames[i].truth[static_cast<int>(c.corner)];
+      REQUIRE(t.visible);
+      max_error = std::max(max_error, (c.uv - t.uv).norm());
+      ++found;
+    }
+  CHECK(found == 12);  // all four corners in each of the three frames
+  CHECK(max_error < 0.7);
+  const vision::EvaluationSummary s = vision::summarize(frames);
+  CHECK(s.false_detection_frames == 0);
+  CHECK(s.all_visible.nees_per_dof > 0.25);
+  CHECK(s.all_visible.nees_per_dof < 2.0);
+}
