@@ -260,3 +260,25 @@ TEST_CASE("detector parameter YAML round-trips", "[app][detector]") {
   CHECK_THROWS_WITH(hybridnav::app::parseDetectorParams("canny_low: abc\n", "text.yaml"),
                     Contains("text.yaml:1: canny_low: 'abc' is not a number"));
 }
+
+TEST_CASE("detect on a stored LFBO frame with the camera_used.yaml of its render", "[app][detector]") {
+  const std::string dir = std::string(HYBRIDNAV_SOURCE_DIR) + "/tests/data/lfbo_frames";
+  const Captured c = run("detect", {"--image", dir + "/frames/000620.png", "--camera", dir + "/camera_used.yaml"});
+  INFO(c.err);
+  REQUIRE(c.code == 0);
+  for (const char* corner : {"near_left", "near_right", "far_left", "far_right"}) CHECK_THAT(c.out, Contains(corner));
+  CHECK_THAT(c.out, Contains("\"alpha_u_rad\""));
+  // A field of view that contradicts the focal length is refused, naming the key.
+  const fs::path bad = fs::temp_directory_path() / "hybridnav_camera_bad_fov.yaml";
+  std::ifstream in(dir + "/camera_used.yaml");
+  std::stringstream text;
+  text << in.rdbuf();
+  std::string yaml = text.str();
+  const auto at = yaml.find("horizontal_fov_deg: ");
+  REQUIRE(at != std::string::npos);
+  yaml.replace(at, yaml.find('\n', at) - at, "horizontal_fov_deg: 60");
+  std::ofstream(bad) << yaml;
+  const Captured b = run("detect", {"--image", dir + "/frames/000620.png", "--camera", bad.string()});
+  CHECK(b.code != 0);
+  CHECK_THAT(b.err, Contains("intrinsics.horizontal_fov_deg"));
+}

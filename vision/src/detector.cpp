@@ -385,13 +385,13 @@ std::vector<Segment> mergeSegments(std::vector<Segment> segs) {
   return out;
 }
 
-double confidenceOf(const Hypothesis& hy, const ImageLine& edge, double edge_fraction, const ImageLine& end,
-                    double end_fraction, double min_contrast) {
-  (void)edge;
-  (void)end;
-  const double support = std::min(edge_fraction, end_fraction);
+/// Confidence of a corner in [0, 1]: the share of the profiles of its two
+/// lines that gave inlier edge points, discounted when the grass-pavement
+/// contrast is weak (below three times min_contrast).
+double confidenceOf(const Hypothesis& hy, double edge_fraction, double end_fraction, double min_contrast) {
+  const double support = std::clamp(std::min(edge_fraction, end_fraction), 0.0, 1.0);
   const double contrast = std::clamp(hy.contrast / (3.0 * min_contrast), 0.0, 1.0);
-  return std::clamp(support, 0.0, 1.0) * (0.5 + 0.5 * contrast);
+  return support * (0.5 + 0.5 * contrast);
 }
 
 }  // namespace
@@ -438,6 +438,9 @@ const std::vector<ParameterInfo>& parameterTable() {
        "tracking: the search region extends this many prior sigmas around the predicted corners, and "
        "detections farther than this (Mahalanobis) from their prediction are dropped"},
       {"track_margin_px", &P::track_margin_px, 0, 500, false, "tracking: margin added to the search region (px)"},
+      {"track_min_region_px", &P::track_min_region_px, 0, 4096, false,
+       "tracking: the search region is at least this wide and high (px), so that a prediction of one corner "
+       "or one side still holds both edges"},
       {"sigma_floor_px", &P::sigma_floor_px, 0, 5, false, "lower bound of a line fit's residual sigma (px)"},
       {"covariance_scale", &P::covariance_scale, 0.01, 100, false,
        "factor applied to the fitted corner covariance (set by tuning for normalised errors near 1 per dof)"},
@@ -588,6 +591,14 @@ Detection RunwayDetector::detect(const cv::Mat& image, const std::vector<CornerP
       v0 = std::min(v0, pr.uv.y() - mv);
       v1 = std::max(v1, pr.uv.y() + mv);
     }
+    // A prediction of one side only (one corner, or both left ones) still
+    // needs the other edge in the region: at least track_min_region_px wide and high.
+    const double grow_u = 0.5 * std::max(0.0, p.track_min_region_px - (u1 - u0));
+    const double grow_v = 0.5 * std::max(0.0, p.track_min_region_px - (v1 - v0));
+    u0 -= grow_u;
+    u1 += grow_u;
+    v0 -= grow_v;
+    v1 += grow_v;
     // Without a near-corner prediction the threshold is under the nose: the
     // runway fills the image below the far end, down to the bottom.
     const bool near_predicted = std::any_of(priors.begin(), priors.end(), [](const CornerPrior& pr) {
@@ -803,7 +814,7 @@ Detection RunwayDetector::detect(const cv::Mat& image, const std::vector<CornerP
     // angle, as the far end seen from the runway) is not reported.
     if (!(std::sqrt(Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d>(d.cov_px2).eigenvalues()(1)) <= p.max_sigma_px))
       return;
-    d.confidence = confidenceOf(h, edge, ef, end, nf, p.min_contrast);
+    d.confidence = confidenceOf(h, ef, nf, p.min_contrast);
     if (d.confidence < p.min_confidence) return;
     for (const auto& pr : priors)
       if (pr.corner == c) {

@@ -352,6 +352,19 @@ std::vector<std::vector<FrameResult>> runDetectors(const Sequence& sequence,
           for (const CornerDetection& c : results[d][i - 1].corners)
             priors.push_back(priorFromDetection(c, options.track_sigma_px));
         results[d][i] = detectOne(d, image, priors);
+        // Re-acquisition: when tracking loses a corner it had (or finds
+        // nothing), a cold start on the same frame; the result with more
+        // corners is kept, the time is the sum.
+        if (!priors.empty() && results[d][i].corners.size() < priors.size()) {
+          FrameResult cold = detectOne(d, image, {});
+          cold.time_ms += results[d][i].time_ms;
+          if (cold.corners.size() > results[d][i].corners.size()) {
+            cold.tracking = true;
+            results[d][i] = std::move(cold);
+          } else {
+            results[d][i].time_ms = cold.time_ms;
+          }
+        }
       }
       if (options.progress) options.progress(static_cast<double>(i + 1) / static_cast<double>(n));
     }

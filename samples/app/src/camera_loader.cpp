@@ -1,6 +1,8 @@
 #include "hybridnav/app/camera_loader.hpp"
 
+#include <cmath>
 #include <filesystem>
+#include <utility>
 #include <stdexcept>
 
 #include "hybridnav/app/config.hpp"
@@ -36,6 +38,14 @@ geometry::Camera loadCamera(const std::string& path) {
   m.roll_rad = c.number("mount.roll_deg", 0.0, -180.0, 180.0, "deg") * geometry::kDegToRad;
   m.pitch_rad = c.number("mount.pitch_deg", 0.0, -90.0, 90.0, "deg") * geometry::kDegToRad;
   m.yaw_rad = c.number("mount.yaw_deg", 0.0, -180.0, 180.0, "deg") * geometry::kDegToRad;
+  // The fields of view that `render` writes in camera_used.yaml are derived
+  // from the focal lengths: accepted when they agree with them.
+  const std::pair<const char*, double> derived[] = {{"intrinsics.horizontal_fov_deg", k.horizontalFov_rad()},
+                                                    {"intrinsics.vertical_fov_deg", k.verticalFov_rad()}};
+  for (const auto& [key, fov_rad] : derived)
+    if (const auto fov = c.maybeNumber(key); fov && std::abs(*fov - fov_rad * geometry::kRadToDeg) > 0.01)
+      c.fail(key, std::to_string(*fov),
+             std::to_string(fov_rad * geometry::kRadToDeg) + " deg (derived from the focal length), or no value");
   c.rejectUnknownKeys();
   try {
     camera.validate();

@@ -87,6 +87,7 @@ std::string statsJson(const ErrorStats& s) {
 
 struct Acceptance {
   bool detection, rms, p95, gross, nees;
+  bool detection_approach;  ///< the detection rate while the threshold is ahead (reported, not in all())
   bool all() const { return detection && rms && p95 && gross && nees; }
 };
 
@@ -94,7 +95,8 @@ Acceptance acceptance(const EvaluationSummary& s) {
   const ErrorStats& b = s.below_4km;
   return {s.overall.detection_rate >= kRequiredDetectionRate, b.rms_px <= kRequiredRmsBelow4km_px,
           b.p95_px <= kRequiredP95Below4km_px, s.overall.gross_rate <= kRequiredGrossRate,
-          s.overall.nees_per_dof >= kNeesPerDofLow && s.overall.nees_per_dof <= kNeesPerDofHigh};
+          s.overall.nees_per_dof >= kNeesPerDofLow && s.overall.nees_per_dof <= kNeesPerDofHigh,
+          s.approach.detection_rate >= kRequiredDetectionRate};
 }
 
 std::string paramsJson(const vision::DetectorParams& p) {
@@ -150,7 +152,7 @@ std::string summaryJson(const EvaluationSummary& s, const RunInfo& info) {
     << ", \"rms_below_4km\": " << (acc.rms ? "true" : "false")
     << ", \"p95_below_4km\": " << (acc.p95 ? "true" : "false") << ", \"gross_rate\": " << (acc.gross ? "true" : "false")
     << ", \"nees_per_dof\": " << (acc.nees ? "true" : "false") << ", \"all\": " << (acc.all() ? "true" : "false")
-    << "}";
+    << ", \"detection_rate_approach\": " << (acc.detection_approach ? "true" : "false") << "}";
   o << ",\n \"params_file\": \"" << jsonEscape(info.params_file) << "\", \"params\": " << paramsJson(info.params)
     << "}\n";
   return o.str();
@@ -183,7 +185,7 @@ std::string reportMarkdown(const EvaluationSummary& s, const RunInfo& info, cons
       << " px; cold start after a frame without detection; " << s.tracking_frames << " frames tracked)";
   o << "\n- parameters: " << (info.params_file.empty() ? "defaults" : "`" + info.params_file + "`") << "\n"
     << "- eligible corners: visible, and the runway at least " << fixed(s.options.min_width_px, 0)
-    << " px wide (near_left to near_right ground truth; none past the threshold): "
+    << " px wide (the wider of its two ends in view, from the ground truth): "
     << s.corners_eligible << " of " << s.corners_visible << " visible corners\n"
     << "- gross: error > " << fixed(s.options.gross_px, 1)
     << " px, or a corner reported where it is not visible (false positive); gross rate over the reported "
@@ -194,6 +196,8 @@ std::string reportMarkdown(const EvaluationSummary& s, const RunInfo& info, cons
   o << "## Acceptance (issue 5)\n\n| criterion | measured | required | result |\n|---|---:|---:|---|\n"
     << "| detection rate (eligible corners) | " << percent(s.overall.detection_rate) << " | >= 95 % | "
     << passFail(acc.detection) << " |\n"
+    << "| detection rate, approach (threshold ahead) | " << percent(s.approach.detection_rate) << " | >= 95 % | "
+    << passFail(acc.detection_approach) << " |\n"
     << "| RMS error below 4 km | " << fixed(s.below_4km.rms_px, 3) << " px | <= 0.7 px | " << passFail(acc.rms)
     << " |\n"
     << "| p95 error below 4 km | " << fixed(s.below_4km.p95_px, 3) << " px | <= 1.5 px | " << passFail(acc.p95)
@@ -346,7 +350,8 @@ std::string evalHelp() {
          "  --frames DIR      rendered sequence (frames/, frames.csv, groundtruth.csv, config_used.yaml)\n"
          "  --params F        detector parameters YAML (see `hybridnav tune`, best_params.yaml; default: built-in)\n"
          "  --mode M          cold (default): every frame without prior; track: the prior of frame k is the\n"
-         "                    detection of frame k-1 (cold start after a frame without detection)\n"
+         "                    detection of frame k-1 (cold start after a frame without detection, and\n"
+         "                    again on a frame where tracking loses a corner)\n"
          "  --track-sigma PX  tracking: the prior's sigma is at least PX (default 3)\n"
          "  --threads N       worker threads over frames in cold mode (default: every core)\n"
          "  --out DIR2        result folder (required); written as DIR2.partial, renamed when complete\n"
@@ -354,7 +359,8 @@ std::string evalHelp() {
          "Writes detector_summary.json (DESIGN.md keys plus NEES, per corner, timing ...), report.md (tables,\n"
          "pass/fail against issue 5: detection >= 95 %, RMS <= 0.7 px and p95 <= 1.5 px below 4 km,\n"
          "gross <= 0.5 %, NEES per dof in [0.5, 2]), detections.csv (one row per reported corner) and plots/.\n"
-         "Eligible corners: visible and the runway (near_left to near_right) at least 20 px wide.\n";
+         "Eligible corners: visible and the runway at least 20 px wide (the wider of its two ends in view);\n"
+         "the figures are also split by phase: approach (the threshold ahead) and past the threshold.\n";
 }
 
 }  // namespace
@@ -410,11 +416,11 @@ std::string tuneHelp() {
          "Grid search of the detector parameters on the tuning sequences (cold mode, the sequences pooled).\n"
          "  --frames LIST      comma list of rendered sequences to tune on\n"
          "  --grid F           YAML mapping parameter names to lists of values, e.g.\n"
-         "                       canny_low: [15, 25]\n"
-         "                       hough_threshold: [12, 18, 26]\n"
-         "                     (every combination is tried; default: canny_low [15, 25], canny_high [40, 60],\n"
-         "                     hough_threshold [12, 18, 26], blur_sigma_px [0.6, 1.0], min_contrast [8, 14],\n"
-         "                     covariance_scale [0.5, 1, 2, 4]: 48 detector runs)\n"
+         "                       max_pavement_level: [20, 30]\n"
+         "                       profile_half_px: [3, 4, 6]\n"
+         "                     (every combination is tried; default: max_pavement_level [20, 30, 45],\n"
+         "                     blur_sigma_px [0.6, 0.8, 1.2], profile_half_px [3, 4, 6], min_contrast [8, 14],\n"
+         "                     covariance_scale [0.5, 1, 2, 4]: 54 detector runs, 216 combinations)\n"
          "  --params F         base parameters for the keys the grid does not vary (default: built-in)\n"
          "  --score-frames DIR held-out sequence: the best parameters are evaluated on it (DIR3/heldout/)\n"
          "  --every N          use one frame in N of the tuning sequences (default 1: all)\n"
@@ -436,8 +442,13 @@ struct GridAxis {
 };
 
 std::vector<GridAxis> defaultGrid() {
-  return {{"canny_low", {15, 25}},       {"canny_high", {40, 60}},  {"hough_threshold", {12, 18, 26}},
-          {"blur_sigma_px", {0.6, 1.0}}, {"min_contrast", {8, 14}}, {"covariance_scale", {0.5, 1, 2, 4}}};
+  // The parameters that move the default (binarised-mask) pipeline; Canny and
+  // Hough only serve the grey channel.
+  return {{"max_pavement_level", {20, 30, 45}},
+          {"blur_sigma_px", {0.6, 0.8, 1.2}},
+          {"profile_half_px", {3, 4, 6}},
+          {"min_contrast", {8, 14}},
+          {"covariance_scale", {0.5, 1, 2, 4}}};
 }
 
 std::vector<GridAxis> loadGrid(const std::string& path) {
@@ -730,7 +741,8 @@ int tuneCommand(const std::vector<std::string>& args) {
         command_line + "  (held-out evaluation of best_params.yaml)", quiet);
     const Acceptance acc = acceptance(h);
     md << "\n## Held-out sequence\n\n`" << heldout->dir << "` (" << h.frames << " frames, " << heldout->visibility
-       << "): detection " << percent(h.overall.detection_rate) << ", RMS below 4 km " << fixed(h.below_4km.rms_px, 3)
+       << "): detection " << percent(h.overall.detection_rate) << " (approach, threshold ahead: "
+       << percent(h.approach.detection_rate) << "), RMS below 4 km " << fixed(h.below_4km.rms_px, 3)
        << " px, p95 below 4 km " << fixed(h.below_4km.p95_px, 3) << " px, gross " << percent(h.overall.gross_rate)
        << ", NEES per dof " << fixed(h.overall.nees_per_dof, 2) << ": " << (acc.all() ? "**pass**" : "**FAIL**")
        << " (details in [heldout/report.md](heldout/report.md)).\n";

@@ -3,23 +3,30 @@
 /// Runway threshold-corner detector.
 ///
 /// The backbone is the thesis pipeline (section 4.3: binarisation, closing,
-/// Canny, Hough, threshold line, intersections), made robust and measurable:
-///  1. a pavement-contrast image (grey, or vegetation index G - B, which makes
-///     asphalt, concrete and paint uniformly "not grass"), smoothed;
-///  2. Canny edges and probabilistic Hough segments (cold start: the whole
-///     image; tracking: a region around the predicted corners);
-///  3. the runway edges as a pair of segments converging upwards to a vanishing
-///     point, with grass outside and pavement inside (polarity), pavement
-///     between them along their length; the pair is scored by contrast, length
-///     and symmetry about the image vertical (the runway being approached has
-///     its centreline pointing at the camera, a parallel runway or a taxiway
-///     does not) or by the distance to the predicted corners when tracking;
-///  4. the near threshold and the far end as the places along the runway where
-///     the pavement between the edges starts and stops;
+/// edges, straight lines, the threshold line, intersections), made robust and
+/// measurable:
+///  1. a contrast image: the vegetation index 2 max(G - B, 0), which makes
+///     asphalt, concrete and paint uniformly "not grass" (default), or grey;
+///  2. straight pieces: with the vegetation index, the outlines of the
+///     binarised pavement mask approximated by polygons (field boundaries and
+///     grass texture never enter); with grey, Canny edges and probabilistic
+///     Hough segments. Cold start: the whole image; tracking: a region around
+///     the predicted corners;
+///  3. the runway edges as a pair of pieces converging upwards to a vanishing
+///     point, grass outside and pavement inside along their length; scored by
+///     contrast, length and the lean of their bisector from the image vertical
+///     (the runway being approached points at the camera, a parallel runway or
+///     a taxiway does not), or by the distance to the predicted corners;
+///  4. the near threshold and the far end where the pavement between the edges
+///     starts and stops; a far end at a grazing angle, a town band on the
+///     horizon (too shallow for a runway seen from a glide path) or an end line
+///     that slid onto an edge are rejected;
 ///  5. sub-pixel refinement of each of the four lines from its edge points
 ///     (gradient maxima of perpendicular profiles, parabolic interpolation,
-///     robust total least squares), corners as line intersections and their
-///     covariance from the line fits' covariances.
+///     robust total least squares), corners as line intersections, and their
+///     covariance from the fits: the residual scatter plus the pixel-grid
+///     quantisation of an edge that runs along a row or a column (which no
+///     scatter reveals: thesis 4.4 assumed a flat 3 px instead).
 ///
 /// Pixel convention as camera.hpp: u right, v down, centre of the top-left
 /// pixel at (0, 0).
@@ -64,6 +71,7 @@ struct DetectorParams {
   double min_line_points = 6;           ///< fewest edge points for a refined line
   double track_sigma_scale = 4;         ///< tracking: search region = prediction +- this many sigma ...
   double track_margin_px = 10;          ///< ... plus this margin
+  double track_min_region_px = 160;     ///< tracking: smallest width and height of the search region
   double sigma_floor_px = 0.08;         ///< lower bound of the reported corner sigma
   double covariance_scale = 1.0;        ///< factor on the fitted covariance (consistency tuning)
   double max_end_lean_deg = 12;         ///< end lines lean at most this from the perpendicular of the bisector

@@ -97,7 +97,9 @@ enum class EvaluationMode { Cold, Track };
 struct RunOptions {
   EvaluationMode mode = EvaluationMode::Cold;
   /// Tracking: the prior covariance is the previous detection's, its
-  /// eigenvalues raised to at least track_sigma_px^2.
+  /// eigenvalues raised to at least track_sigma_px^2. A frame where tracking
+  /// returns fewer corners than were predicted is re-acquired by a cold start
+  /// (the result with more corners is kept; its time includes both).
   double track_sigma_px = 3.0;
   /// Worker threads over frames (cold mode only; tracking is sequential). 0: every core.
   int threads = 1;

@@ -1,0 +1,74 @@
+// Runway detector speed at 1280 x 1024 on one core (OpenCV threads off):
+// cold start on the whole image and tracking from predicted corners, on the
+// stored rendered LFBO frames of tests/data/lfbo_frames (4.4 km, 2.3 km and
+// 750 m from the threshold). Targets (issue 5): cold >= 15 frames/s,
+// tracking >= 50 frames/s. Run: build/bin/bench_vision
+#include <benchmark/benchmark.h>
+
+#include <opencv2/core.hpp>
+#include <string>
+#include <vector>
+
+#include "hybridnav/vision/detector.hpp"
+#include "hybridnav/vision/evaluation.hpp"
+
+namespace {
+
+using namespace hybridnav;
+
+const vision::Sequence& frames() {
+  static const vision::Sequence s = vision::loadSequence(std::string(HYBRIDNAV_SOURCE_DIR) + "/tests/data/lfbo_frames");
+  return s;
+}
+
+const cv::Mat& image(std::size_t i) {
+  static std::vector<cv::Mat> images;
+  if (images.empty())
+    for (const auto& f : frames().frames) images.push_back(vision::readImage(f.image_path));
+  return images.at(i);
+}
+
+/// The navigation prediction of a tracking frame: the truth off by (1.5, -1) px, sigma 3 px.
+std::vector<vision::CornerPrior> priors(std::size_t i) {
+  std::vector<vision::CornerPrior> out;
+  for (int c = 0; c < geometry::kRunwayCornerCount; ++c) {
+    const auto& t = frames().frames.at(i).truth[static_cast<std::size_t>(c)];
+    if (t.visible)
+      out.push_back({static_cast<geometry::RunwayCorner>(c), t.uv + Eigen::Vector2d(1.5, -1.0),
+                     Eigen::Matrix2d::Identity() * 9.0});
+  }
+  return out;
+}
+
+void run(benchmark::State& state, bool tracking) {
+  const std::size_t i = static_cast<std::size_t>(state.range(0));
+  const vision::RunwayDetector detector;
+  const auto prior = tracking ? priors(i) : std::vector<vision::CornerPrior>{};
+  std::size_t corners = 0;
+  for (auto _ : state) {
+    const vision::Detection d = detector.detect(image(i), prior);
+    corners = d.corners.size();
+    benchmark::DoNotOptimize(corners);
+  }
+  state.counters["corners"] = static_cast<double>(corners);
+  state.counters["frames_per_s"] = benchmark::Counter(static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
+  state.SetLabel(std::to_string(static_cast<int>(frames().frames.at(i).distance_to_threshold_m)) + " m to the threshold");
+}
+
+void BM_DetectCold(benchmark::State& state) { run(state, false); }
+void BM_DetectTracking(benchmark::State& state) { run(state, true); }
+
+// Frames 1..3 of the stored sequence (frame 0 has no runway in view).
+BENCHMARK(BM_DetectCold)->DenseRange(1, 3)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_DetectTracking)->DenseRange(1, 3)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  cv::setNumThreads(1);  // one core: OpenCV's own thread pool off
+  benchmark::Initialize(&argc, argv);
+  if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
+  benchmark::RunSpecifiedBenchmarks();
+  benchmark::Shutdown();
+  return 0;
+}

@@ -1,0 +1,84 @@
+#!/usr/bin/env bash
+# The runway detector campaign of issue 5, end to end: renders the sequences
+# (the default LFBO approach to 14R in clear weather and at CAT I, II and III
+# visibility, and the approach to the parallel runway 14L used for tuning),
+# tunes the detector on 14L, scores the best parameters on the 14R sequence
+# that tuning never saw, evaluates every sequence with them in cold and
+# tracking mode, and writes one markdown table of the figures.
+#
+#   scripts/detector_campaign.sh [-o DIR] [-b HYBRIDNAV] [-r RATE] [-e EVERY] [-a]
+#
+# Defaults: DIR = results/detector, HYBRIDNAV = build/bin/hybridnav, RATE = 2
+# frames per second (sequences and tuning are done once and reused), EVERY = 4
+# (tuning uses one 14L frame in 4). -a only assembles DIR/report.md from what
+# is in DIR. The fog sequences start at t = 220 s (8.5 km from the
+# threshold), since fog hides the runway beyond. About 25 min on 2 cores.
+# Needs bash and python3 (standard library only).
+set -euo pipefail
+
+root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+out="$root/results/detector"
+bin="$root/build/bin/hybridnav"
+rate=2
+every=4
+assemble_only=0
+usage() { sed -n '2,17p' "$0" | sed 's/^# \{0,1\}//'; }
+while getopts "o:b:r:e:ah" opt; do
+  case "$opt" in
+    o) out="$OPTARG" ;;
+    b) bin="$OPTARG" ;;
+    r) rate="$OPTARG" ;;
+    e) every="$OPTARG" ;;
+    a) assemble_only=1 ;;
+    h) usage; exit 0 ;;
+    *) usage >&2; exit 2 ;;
+  esac
+done
+[[ "$every" =~ ^[1-9][0-9]*$ ]] || { echo "detector_campaign.sh: -e '$every': accepted an integer >= 1" >&2; exit 2; }
+[ -x "$bin" ] || { echo "detector_campaign.sh: $bin: not an executable (build first: scripts/setup.sh)" >&2; exit 2; }
+mkdir -p "$out"
+
+render() {  # name, extra arguments
+  local name="$1"
+  shift
+  [ -d "$out/frames_$name" ] || "$bin" render --out "$out/frames_$name" --rate "$rate" --quiet "$@"
+}
+if [ "$assemble_only" = 0 ]; then
+  render 14R_clear
+  render 14L_clear --set trajectory.runway=14L
+  for v in cat1 cat2 cat3; do render "14R_$v" --from 220 --set render.visibility=$v; done
+  [ -f "$out/tune/best_params.yaml" ] ||
+    "$bin" tune --frames "$out/frames_14L_clear" --every "$every" --score-frames "$out/frames_14R_clear" \
+      --out "$out/tune" --quiet
+  for s in 14R_clear 14R_cat1 14R_cat2 14R_cat3 14L_clear; do
+    for mode in cold track; do
+      "$bin" eval-detector --frames "$out/frames_$s" --params "$out/tune/best_params.yaml" --mode "$mode" \
+        --out "$out/eval_${s}_$mode" --quiet
+    done
+  done
+fi
+
+python3 - "$out" <<'EOF'
+import json, os, sys
+out = sys.argv[1]
+rows = []
+def pct(x): return "-" if x is None else f"{100 * x:.1f} %"
+def px(x): return "-" if x is None else f"{x:.2f}"
+lines = ["# Runway detector campaign", "",
+         "`scripts/detector_campaign.sh` (tuned on 14L, `tune/best_params.yaml`; 14R never used for tuning).", "",
+         "Eligible corners: visible, runway at least 20 px wide. Approach: while the landing threshold is ahead.", "",
+         "| sequence | mode | detection (eligible) | detection (approach) | RMS < 4 km (px) | p95 < 4 km (px) | gross | NEES/dof | 0-1 km det. / RMS | 1-2 km | 2-4 km | 4-8 km | ms/frame |",
+         "|---|---|---:|---:|---:|---:|---:|---:|---|---|---|---|---:|"]
+for s in ["14R_clear", "14R_cat1", "14R_cat2", "14R_cat3", "14L_clear"]:
+    for mode in ["cold", "track"]:
+        f = os.path.join(out, f"eval_{s}_{mode}", "detector_summary.json")
+        if not os.path.exists(f): continue
+        d = json.load(open(f))
+        bins = " | ".join(f"{pct(d['by_range'][b]['detection_rate'])} / {px(d['by_range'][b]['rms_px'])}"
+                          for b in ["0-1km", "1-2km", "2-4km", "4-8km"])
+        lines.append(f"| {s} | {mode} | {pct(d['detection_rate'])} | {pct(d['by_phase']['approach']['detection_rate'])} | "
+                     f"{px(d['below_4km']['rms_px'])} | {px(d['below_4km']['p95_px'])} | {pct(d['gross_rate'])} | "
+                     f"{px(d['nees_per_dof'])} | {bins} | {d['time_ms_mean']:.1f} |")
+open(os.path.join(out, "report.md"), "w").write("\n".join(lines) + "\n")
+print("\n".join(lines))
+EOF
