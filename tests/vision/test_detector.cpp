@@ -239,3 +239,14 @@ TEST_CASE("regression on stored LFBO frames with their ground truth", "[vision][
   CHECK(s.all_visible.nees_per_dof > 0.25);
   CHECK(s.all_visible.nees_per_dof < 2.0);
 }
+
+TEST_CASE("grey images (photographs) take the Canny-Hough path", "[vision][detector]") {
+  const std::array<Vector2d, 4> truth = {Vector2d(290.3, 400.6), Vector2d(350.1, 400.9), Vector2d(308.2, 280.4),
+                                         Vector2d(331.9, 280.2)};
+  cv::Mat grey;
+  cv::cvtColor(syntheticRunway(truth), grey, cv::COLOR_BGR2GRAY);
+  const vision::Detection d = vision::RunwayDetector().detect(grey);
+  INFO(d.reason);
+  REQUIRE(d.corners.size() == 4);
+  for (const auto& c : d.corners) CHECK((c.uv - truth[static_cast<int>(c.corner)]).norm() < 0.35);
+}
