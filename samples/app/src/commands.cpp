@@ -225,7 +225,7 @@ std::string programUsage() {
   return "usage: hybridnav <command> [options]   (hybridnav <command> --help for details)\n"
          "commands:\n"
          "  simulate   trajectory truth and raw sensor files\n"
-         "  run        one navigation run (INS with the baro-inertial loop, or free inertial)\n"
+         "  run        one navigation run: the INS aided by GNSS and baro through the EKF (or free inertial)\n"
          "  montecarlo N runs with new seeds in parallel, thesis-style statistics\n"
          "  render     offscreen approach images (PNG) and their ground-truth corners\n"
          "  detect     runway corners of one image (JSON on stdout)\n"

@@ -47,24 +47,28 @@ namespace hybridnav::vision {
 using geometry::RunwayCorner;
 
 /// Every tunable of the detector, with its meaning, default and range in
-/// parameterTable(). Lengths in pixels of the full-resolution image.
+/// parameterTable(). Lengths in pixels of the full-resolution image. The
+/// defaults of blur_sigma_px, min_contrast, max_pavement_level and
+/// profile_half_px are the values `hybridnav tune` chose on the 14L approach
+/// (scripts/detector_campaign.sh); the 14R sequence it is scored on was never
+/// used to choose them.
 struct DetectorParams {
   double channel = 1;                   ///< 0: grey (luma), 1: vegetation index max(G - B, 0) x 2
-  double blur_sigma_px = 0.8;           ///< Gaussian pre-smoothing of the contrast image
+  double blur_sigma_px = 1.2;           ///< Gaussian pre-smoothing of the contrast image
   double binarize = 1;                  ///< vegetation channel: Hough on the edges of the binarised pavement mask
   double polygon_epsilon_px = 1.0;      ///< tolerance of the polygon approximation of the mask outlines
   double closing_px = 0;                ///< morphological closing radius of the mask (0: none)
-  double canny_low = 20;                ///< Canny hysteresis thresholds on the Sobel magnitude (8-bit units)
-  double canny_high = 50;
+  double canny_low = 10;                ///< Canny hysteresis thresholds on the Sobel magnitude (8-bit units)
+  double canny_high = 30;
   double hough_threshold = 10;          ///< Hough accumulator votes for a segment
   double hough_min_length_px = 10;      ///< shortest Hough segment kept
   double hough_max_gap_px = 4;          ///< largest gap bridged inside a segment
   double min_edge_angle_deg = 3;        ///< runway edges make at least this angle with the image horizontal
   double tilt_scale_deg = 10;           ///< cold start: pair score factor exp(-(bisector tilt / this)^2)
   double min_width_px = 5;              ///< narrowest runway (near threshold width) reported
-  double min_contrast = 12;             ///< grass-pavement step along an edge (contrast-image units)
-  double max_pavement_level = 30;       ///< vegetation channel: pavement is below this level (grey pavement is ~0)
-  double profile_half_px = 4;           ///< half length of the perpendicular profiles that refine a line
+  double min_contrast = 8;             ///< grass-pavement step along an edge (contrast-image units)
+  double max_pavement_level = 20;       ///< vegetation channel: pavement is below this level (grey pavement is ~0)
+  double profile_half_px = 3;           ///< half length of the perpendicular profiles that refine a line
   double profile_step_px = 1.5;         ///< spacing of the profiles along a line
   double corner_exclusion_px = 2.5;     ///< profiles stop this far from a corner (the corner blurs both lines)
   double max_residual_px = 1.5;         ///< edge points farther than this from the fitted line are outliers
