@@ -250,3 +250,32 @@ TEST_CASE("grey images (photographs) take the Canny-Hough path", "[vision][detec
   REQUIRE(d.corners.size() == 4);
   for (const auto& c : d.corners) CHECK((c.uv - truth[static_cast<int>(c.corner)]).norm() < 0.35);
 }
+
+TEST_CASE("tracking mode re-acquires by a cold start when its prediction is stale", "[vision][detector][regression]") {
+  // Frames 665 (750 m), 560 (4.4 km), 620 (2.3 km): after 665 the prediction
+  // for 560 is 40 px off, beyond the gate, so tracking loses the corners and
+  // the cold start of the same frame finds them; 620 then tracks from 560.
+  vision::Sequence stored = vision::loadSequence(std::string(HYBRIDNAV_SOURCE_DIR) + "/tests/data/lfbo_frames");
+  vision::Sequence sequence = stored;
+  sequence.frames = {stored.frames[3], stored.frames[1], stored.frames[2]};
+  REQUIRE(sequence.frames[0].frame == 665);
+  const vision::RunwayDetector detector;
+  {
+    // Tracking alone (the stale prediction) finds nothing on frame 560.
+    std::vector<vision::CornerPrior> stale;
+    for (const auto& c : detector.detect(vision::readImage(sequence.frames[0].image_path)).corners)
+      stale.push_back(vision::priorFromDetection(c, 3.0));
+    REQUIRE(stale.size() == 4);
+    CHECK(detector.detect(vision::readImage(sequence.frames[1].image_path), stale).corners.empty());
+  }
+  vision::RunOptions options;
+  options.mode = vision::EvaluationMode::Track;
+  const auto results = vision::runDetector(sequence, detector, options);
+  REQUIRE(results.size() == 3);
+  CHECK_FALSE(results[0].tracking);  // first frame: no prior
+  CHECK(results[1].tracking);
+  CHECK(results[2].tracking);
+  for (const auto& r : results) CHECK(r.corners.size() == 4);
+  const vision::EvaluationSummary s = vision::summarize(vision::evaluatedFrames(sequence, results));
+  CHECK(s.all_visible.max_px < 0.7);
+}
