@@ -77,15 +77,14 @@ struct Hypothesis {
 
 class Pipeline {
  public:
-  Pipeline(const DetectorParams& p, const cv::Mat& contrast, const cv::Mat& grey, cv::Point offset, int width,
-           int height, bool vegetation)
-      : p_(p), s_{contrast, offset}, grey_{grey, offset}, width_(width), height_(height), vegetation_(vegetation) {}
+  Pipeline(const DetectorParams& p, const cv::Mat& contrast, cv::Point offset, int width, int height, bool vegetation)
+      : p_(p), s_{contrast, offset}, width_(width), height_(height), vegetation_(vegetation) {}
 
   /// Edge points of a line: profiles of length 2h along the normal of the
   /// coarse line (point c0, unit direction d) at along-positions [t0, t1];
   /// `sign` is the expected sign of the derivative along the normal.
-  std::optional<ImageLine> refine(const Sampler& smp, const Vector2d& c0, const Vector2d& d, double t0, double t1,
-                                  double sign, double* fraction) const {
+  std::optional<ImageLine> refine(const Vector2d& c0, const Vector2d& d, double t0, double t1, double sign,
+                                  double* fraction) const {
     const Vector2d n(-d.y(), d.x());
     const double length = t1 - t0;
     *fraction = 0.0;
@@ -105,9 +104,9 @@ class Pipeline {
     for (int i = 0; i < count; ++i) {
       const double t = count == 1 ? 0.5 * (t0 + t1) : t0 + length * i / (count - 1);
       const Vector2d c = c0 + t * d;
-      if (!smp.inside(c - h * n) || !smp.inside(c + h * n)) continue;
+      if (!s_.inside(c - h * n) || !s_.inside(c + h * n)) continue;
       ++tried;
-      for (int k = 0; k < ns; ++k) prof[static_cast<std::size_t>(k)] = smp(c + (-h + k * ds) * n);
+      for (int k = 0; k < ns; ++k) prof[static_cast<std::size_t>(k)] = s_(c + (-h + k * ds) * n);
       int best = -1;
       double best_g = 0.0;
       for (int k = 1; k + 1 < ns; ++k) {
@@ -170,7 +169,7 @@ class Pipeline {
   }
 
   /// Interior and exterior contrast at row v for edges (lp, ld), (rp, rd).
-  bool rowSample(const Sampler& smp, const Hypothesis& hy, double v, double* interior, double* exterior) const {
+  bool rowSample(const Hypothesis& hy, double v, double* interior, double* exterior) const {
     const double ul = uAtRow(hy.lp, hy.ld, v), ur = uAtRow(hy.rp, hy.rd, v);
     const double w = ur - ul;
     if (!(w >= 1.0)) return false;
@@ -179,29 +178,26 @@ class Pipeline {
     double in = 0.0;
     for (int k = 0; k < n; ++k) {
       const double f = 0.2 + 0.2 * (n == 1 ? 0.5 : double(k) / (n - 1));
-      in += smp({ul + w * f, v}) + smp({ur - w * f, v});
+      in += s_({ul + w * f, v}) + s_({ur - w * f, v});
     }
     *interior = in / (2 * n);
     const double off = std::max(2.5, 0.25 * w);
-    *exterior = 0.5 * (smp({ul - off, v}) + smp({ur + off, v}));
+    *exterior = 0.5 * (s_({ul - off, v}) + s_({ur + off, v}));
     return true;
-  }
-  bool rowSample(const Hypothesis& hy, double v, double* interior, double* exterior) const {
-    return rowSample(s_, hy, v, interior, exterior);
   }
 
   /// Walks rows from v0 by dv (+0.5 down, -0.5 up) until the interior leaves
   /// the pavement level; the crossing row (interpolated) or nan.
-  double walk(const Sampler& smp, const Hypothesis& hy, double v0, double dv, double v_stop,
+  double walk(const Hypothesis& hy, double v0, double dv, double v_stop,
               const std::function<bool(double)>& is_pavement, double tau) const {
     double prev_in = std::nan("");
     for (double v = v0; dv > 0.0 ? v <= v_stop : v >= v_stop; v += dv) {
       double in, ex;
-      if (!rowSample(smp, hy, v, &in, &ex)) break;
+      if (!rowSample(hy, v, &in, &ex)) break;
       if (!is_pavement(in)) {
         // Confirm half a pixel further (a single bilinear sample is not an end), then interpolate the crossing.
         double in2, ex2;
-        if (rowSample(smp, hy, v + dv, &in2, &ex2) && is_pavement(in2)) {
+        if (rowSample(hy, v + dv, &in2, &ex2) && is_pavement(in2)) {
           prev_in = in;
           continue;
         }
@@ -235,8 +231,8 @@ class Pipeline {
     const double v_mid = 0.5 * (hy.v_lo + hy.v_hi);
     const double v_bottom = s_.offset.y + s_.img.rows - 1.0;
     const double v_top = std::max(static_cast<double>(s_.offset.y), hy.vp.y() + 1.0);
-    const double near_v = walk(s_, hy, v_mid, 0.5, v_bottom, isPavement, tau);
-    const double far_v = walk(s_, hy, v_mid, -0.5, v_top, isPavement, tau);
+    const double near_v = walk(hy, v_mid, 0.5, v_bottom, isPavement, tau);
+    const double far_v = walk(hy, v_mid, -0.5, v_top, isPavement, tau);
     if (std::isnan(near_v) && std::isnan(far_v)) return false;
     hy.contrast = std::abs(grass - pave);
 
@@ -251,25 +247,25 @@ class Pipeline {
       // End lines between the edges. Along +d (to the right); normal (-d.y, d.x)
       // points down for d = (1, 0): near: pavement (up) to grass (down): derivative
       // sign = polarity; far: the opposite.
-      auto endLine = [&](const Sampler& smp, const Vector2d& c, const Vector2d& d, double sign, double* fraction) {
+      auto endLine = [&](const Vector2d& c, const Vector2d& d, double sign, double* fraction) {
         const auto a = intersectRays(c, d, lp, ld), b = intersectRays(c, d, rp, rd);
         if (!a || !b) return std::optional<ImageLine>();
         const double ta = d.dot(*a - c), tb = d.dot(*b - c);
         const double e = std::min(ex, 0.2 * std::abs(tb - ta));
-        auto line = refine(smp, c, d, std::min(ta, tb) + e, std::max(ta, tb) - e, sign, fraction);
+        auto line = refine(c, d, std::min(ta, tb) + e, std::max(ta, tb) - e, sign, fraction);
         // Its points must spread across the runway, not bunch at one side.
         if (line && std::abs(d.dot(line->centroid - c) - 0.5 * (ta + tb)) > 0.2 * std::abs(tb - ta)) line.reset();
         return line;
       };
       if (!std::isnan(near_v)) {
-        hy.near_line = endLine(s_, near_c, near_d, hy.polarity, &hy.fraction_near);
+        hy.near_line = endLine(near_c, near_d, hy.polarity, &hy.fraction_near);
         if (hy.near_line) {
           near_c = hy.near_line->centroid;
           near_d = hy.near_line->direction;
         }
       }
       if (!std::isnan(far_v)) {
-        hy.far_line = endLine(s_, far_c, far_d, -hy.polarity, &hy.fraction_far);
+        hy.far_line = endLine(far_c, far_d, -hy.polarity, &hy.fraction_far);
         if (hy.far_line) {
           far_c = hy.far_line->centroid;
           far_d = hy.far_line->direction;
@@ -313,7 +309,7 @@ class Pipeline {
           a = std::max(a, ta);
           b = std::min(b, tb);
         }
-        return refine(s_, p, d, a, b, sign, fraction);
+        return refine(p, d, a, b, sign, fraction);
       };
       hy.left = edgeLine(lp, ld, -hy.polarity, &hy.fraction_left);
       hy.right = edgeLine(rp, rd, hy.polarity, &hy.fraction_right);
@@ -349,7 +345,7 @@ class Pipeline {
 
  private:
   const DetectorParams& p_;
-  Sampler s_, grey_;
+  Sampler s_;
   int width_, height_;
   bool vegetation_;
 };
@@ -461,16 +457,21 @@ const std::vector<ParameterInfo>& parameterTable() {
   return table;
 }
 
+namespace {
+
+/// Throws std::invalid_argument when `value` is outside the parameter's range.
+void checkRange(const ParameterInfo& info, double value) {
+  if (value >= info.min && value <= info.max && (!info.integer || value == std::round(value))) return;
+  char msg[256];
+  std::snprintf(msg, sizeof msg, "detector parameter %s = %g is out of range (accepted: %s in [%g, %g])", info.name,
+                value, info.integer ? "an integer" : "a number", info.min, info.max);
+  throw std::invalid_argument(msg);
+}
+
+}  // namespace
+
 void validate(const DetectorParams& p) {
-  for (const auto& info : parameterTable()) {
-    const double v = p.*info.member;
-    if (!(v >= info.min && v <= info.max) || (info.integer && v != std::round(v))) {
-      char msg[256];
-      std::snprintf(msg, sizeof msg, "detector parameter %s = %g is out of range (accepted: %s in [%g, %g])",
-                    info.name, v, info.integer ? "an integer" : "a number", info.min, info.max);
-      throw std::invalid_argument(msg);
-    }
-  }
+  for (const auto& info : parameterTable()) checkRange(info, p.*info.member);
   if (p.canny_high < p.canny_low)
     throw std::invalid_argument("detector parameter canny_high = " + std::to_string(p.canny_high) +
                                 " is below canny_low = " + std::to_string(p.canny_low) + " (accepted: >= canny_low)");
@@ -480,16 +481,8 @@ void setParameter(DetectorParams& p, const std::string& name, double value) {
   std::string names;
   for (const auto& info : parameterTable()) {
     if (name == info.name) {
-      DetectorParams trial = p;
-      trial.*info.member = value;
-      for (const auto& other : parameterTable())  // range of this one only; pairs are checked by validate()
-        if (&other == &info && (!(value >= info.min && value <= info.max) || (info.integer && value != std::round(value)))) {
-          char msg[256];
-          std::snprintf(msg, sizeof msg, "detector parameter %s = %g is out of range (accepted: %s in [%g, %g])",
-                        info.name, value, info.integer ? "an integer" : "a number", info.min, info.max);
-          throw std::invalid_argument(msg);
-        }
-      p = trial;
+      checkRange(info, value);  // the range of this one; pairs are checked by validate()
+      p.*info.member = value;
       return;
     }
     names += names.empty() ? info.name : std::string(", ") + info.name;
@@ -699,16 +692,7 @@ Detection RunwayDetector::detect(const cv::Mat& image, const std::vector<CornerP
   if (segs.size() > 300) segs.resize(300);  // longest first
 
   // Edge pairs.
-  cv::Mat gf;
-  if (vegetation) {
-    cv::Mat g8;
-    cv::cvtColor(region, g8, cv::COLOR_BGR2GRAY);
-    if (p.blur_sigma_px > 0.05) cv::GaussianBlur(g8, g8, cv::Size(0, 0), p.blur_sigma_px);
-    g8.convertTo(gf, CV_32F);
-  } else {
-    gf = cf;
-  }
-  const Pipeline pipeline(p, cf, gf, roi.tl(), width, height, vegetation);
+  const Pipeline pipeline(p, cf, roi.tl(), width, height, vegetation);
   std::vector<Hypothesis> hyps;
   const std::vector<double> polarities = vegetation ? std::vector<double>{1.0} : std::vector<double>{1.0, -1.0};
   for (double pol : polarities)
