@@ -43,16 +43,10 @@ Arguments& Arguments::integer(const std::string& name, long lo, long hi, long* t
 
 Arguments& Arguments::number(const std::string& name, double lo, double hi, double* target) {
   with_value_[name] = [name, lo, hi, target](const std::string& v) {
-    std::size_t used = 0;
-    double value = std::nan("");
-    try {
-      value = std::stod(v, &used);
-    } catch (const std::exception&) {
-      used = 0;
-    }
-    if (used != v.size() || !(value >= lo && value <= hi))
+    const std::optional<double> value = parseNumber(v);
+    if (!value || !(*value >= lo && *value <= hi))
       throw ConfigError(name + " '" + v + "': accepted a number in [" + format(lo) + ", " + format(hi) + "]");
-    *target = value;
+    *target = *value;
   };
   return *this;
 }

@@ -30,6 +30,18 @@ std::vector<std::string> splitKey(const std::string& key) {
   return parts;
 }
 
+std::optional<double> parseNumber(const std::string& text) {
+  std::size_t used = 0;
+  double value = 0.0;
+  try {
+    value = std::stod(text, &used);
+  } catch (const std::exception&) {
+    return std::nullopt;
+  }
+  if (text.empty() || used != text.size() || !std::isfinite(value)) return std::nullopt;
+  return value;
+}
+
 YAML::Node loadYamlFile(const std::string& path, const std::string& what) {
   if (!std::filesystem::exists(path)) throw ConfigError(path + ": " + what + " not found");
   try {

@@ -15,16 +15,9 @@ namespace hybridnav::app {
 
 double yamlNumber(const YAML::Node& node, const std::string& where) {
   const std::string text = node.IsScalar() ? node.as<std::string>() : "";
-  std::size_t used = 0;
-  double value = std::nan("");
-  try {
-    value = std::stod(text, &used);
-  } catch (const std::exception&) {
-    used = 0;
-  }
-  if (text.empty() || used != text.size() || !std::isfinite(value))
-    throw ConfigError(where + ": '" + text + "' is not a number");
-  return value;
+  const std::optional<double> value = parseNumber(text);
+  if (!value) throw ConfigError(where + ": '" + text + "' is not a number");
+  return *value;
 }
 namespace {
 

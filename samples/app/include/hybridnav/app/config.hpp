@@ -21,6 +21,10 @@ class ConfigError : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
+/// The whole of `text` as a finite number; nothing if it is empty, has
+/// trailing characters, or is not finite.
+std::optional<double> parseNumber(const std::string& text);
+
 /// Reads a YAML (or JSON) file; ConfigError "<path>: <what> not found",
 /// "cannot open", or "<path>:<line>: malformed YAML: ..." otherwise.
 YAML::Node loadYamlFile(const std::string& path, const std::string& what = "file");
