@@ -43,6 +43,22 @@ std::uint8_t toByte(double v) {
   return static_cast<std::uint8_t>(std::clamp(v, 0.0, 1.0) * 255.0 + 0.5);
 }
 
+/// A size x size RGB texture whose texel (x, y) is texel(x, y), linear RGB in [0, 1].
+template <class TexelFn>
+Texture makeTexture(int size, TexelFn texel) {
+  Texture t;
+  t.width = t.height = size;
+  t.rgb.resize(static_cast<std::size_t>(size) * static_cast<std::size_t>(size) * 3);
+  for (int y = 0; y < size; ++y)
+    for (int x = 0; x < size; ++x) {
+      const std::array<double, 3> c = texel(x, y);
+      const std::size_t o =
+          (static_cast<std::size_t>(y) * static_cast<std::size_t>(size) + static_cast<std::size_t>(x)) * 3;
+      for (int k = 0; k < 3; ++k) t.rgb[o + static_cast<std::size_t>(k)] = toByte(c[static_cast<std::size_t>(k)]);
+    }
+  return t;
+}
+
 /// Fields: jittered-grid Voronoi patches in a palette of crops, meadows and
 /// bare soil, with texel noise. Periodic, so it repeats seamlessly.
 Texture fieldsTexture(std::uint32_t seed, int size, int cells) {
@@ -50,91 +66,65 @@ Texture fieldsTexture(std::uint32_t seed, int size, int cells) {
                                   {0.55f, 0.52f, 0.33f}, {0.62f, 0.57f, 0.38f}, {0.47f, 0.40f, 0.29f},
                                   {0.38f, 0.44f, 0.25f}, {0.50f, 0.55f, 0.30f}, {0.33f, 0.36f, 0.22f}};
   constexpr int kPalette = static_cast<int>(sizeof palette / sizeof palette[0]);
-  Texture t;
-  t.width = t.height = size;
-  t.rgb.resize(static_cast<std::size_t>(size) * static_cast<std::size_t>(size) * 3);
   const double cell = static_cast<double>(size) / cells;
   auto wrap = [cells](int i) { return ((i % cells) + cells) % cells; };
-  for (int y = 0; y < size; ++y) {
-    for (int x = 0; x < size; ++x) {
-      const double gx = x / cell, gy = y / cell;
-      const int ci = static_cast<int>(std::floor(gx)), cj = static_cast<int>(std::floor(gy));
-      double best = 1e30, second = 1e30;
-      int best_i = 0, best_j = 0;
-      for (int dj = -1; dj <= 1; ++dj)
-        for (int di = -1; di <= 1; ++di) {
-          const int i = ci + di, j = cj + dj;
-          const double px = i + 0.15 + 0.7 * unitHash(seed, wrap(i), wrap(j));
-          const double py = j + 0.15 + 0.7 * unitHash(seed + 17U, wrap(i), wrap(j));
-          const double d2 = (gx - px) * (gx - px) + (gy - py) * (gy - py);
-          if (d2 < best) {
-            second = best;
-            best = d2;
-            best_i = wrap(i);
-            best_j = wrap(j);
-          } else if (d2 < second) {
-            second = d2;
-          }
+  return makeTexture(size, [&](int x, int y) {
+    const double gx = x / cell, gy = y / cell;
+    const int ci = static_cast<int>(std::floor(gx)), cj = static_cast<int>(std::floor(gy));
+    double best = 1e30, second = 1e30;
+    int best_i = 0, best_j = 0;
+    for (int dj = -1; dj <= 1; ++dj)
+      for (int di = -1; di <= 1; ++di) {
+        const int i = ci + di, j = cj + dj;
+        const double px = i + 0.15 + 0.7 * unitHash(seed, wrap(i), wrap(j));
+        const double py = j + 0.15 + 0.7 * unitHash(seed + 17U, wrap(i), wrap(j));
+        const double d2 = (gx - px) * (gx - px) + (gy - py) * (gy - py);
+        if (d2 < best) {
+          second = best;
+          best = d2;
+          best_i = wrap(i);
+          best_j = wrap(j);
+        } else if (d2 < second) {
+          second = d2;
         }
-      const int k = static_cast<int>(unitHash(seed + 5U, best_i, best_j) * kPalette) % kPalette;
-      const Color c = palette[k];
-      // Hedge/track between fields: darker where the two nearest sites are equidistant.
-      const double edge = (std::sqrt(second) - std::sqrt(best)) * cell;
-      const double hedge = edge < 1.2 ? 0.72 : 1.0;
-      // Furrows along each field's own direction, and texel noise.
-      const double angle = unitHash(seed + 9U, best_i, best_j) * M_PI;
-      const double furrow = 1.0 + 0.05 * std::sin((x * std::cos(angle) + y * std::sin(angle)) * 1.3);
-      const double noise = 0.92 + 0.16 * valueNoise(seed + 3U, x / 3.0, y / 3.0, size / 3 > 0 ? size / 3 : 1);
-      const double s = hedge * furrow * noise;
-      const std::size_t o =
-          (static_cast<std::size_t>(y) * static_cast<std::size_t>(size) + static_cast<std::size_t>(x)) * 3;
-      t.rgb[o] = toByte(static_cast<double>(c.r) * s);
-      t.rgb[o + 1] = toByte(static_cast<double>(c.g) * s);
-      t.rgb[o + 2] = toByte(static_cast<double>(c.b) * s);
-    }
-  }
-  return t;
+      }
+    const int k = static_cast<int>(unitHash(seed + 5U, best_i, best_j) * kPalette) % kPalette;
+    const Color c = palette[k];
+    // Hedge/track between fields: darker where the two nearest sites are equidistant.
+    const double edge = (std::sqrt(second) - std::sqrt(best)) * cell;
+    const double hedge = edge < 1.2 ? 0.72 : 1.0;
+    // Furrows along each field's own direction, and texel noise.
+    const double angle = unitHash(seed + 9U, best_i, best_j) * M_PI;
+    const double furrow = 1.0 + 0.05 * std::sin((x * std::cos(angle) + y * std::sin(angle)) * 1.3);
+    const double noise = 0.92 + 0.16 * valueNoise(seed + 3U, x / 3.0, y / 3.0, size / 3 > 0 ? size / 3 : 1);
+    const double s = hedge * furrow * noise;
+    return std::array<double, 3>{static_cast<double>(c.r) * s, static_cast<double>(c.g) * s,
+                                 static_cast<double>(c.b) * s};
+  });
 }
 
 /// Mown airport grass: low-frequency patches and mowing strips, fine noise.
 Texture grassTexture(std::uint32_t seed, int size) {
-  Texture t;
-  t.width = t.height = size;
-  t.rgb.resize(static_cast<std::size_t>(size) * static_cast<std::size_t>(size) * 3);
-  for (int y = 0; y < size; ++y)
-    for (int x = 0; x < size; ++x) {
-      const double low = valueNoise(seed, x / 64.0, y / 64.0, size / 64);
-      const double mid = valueNoise(seed + 1U, x / 8.0, y / 8.0, size / 8);
-      const double fine = unitHash(seed + 2U, x, y);
-      const double strip = ((x / (size / 8)) % 2 == 0) ? 1.04 : 0.96;
-      const double s = (0.78 + 0.30 * low) * (0.92 + 0.12 * mid) * (0.94 + 0.12 * fine) * strip;
-      // Dry patches shift the hue towards straw.
-      const double dry = std::clamp(2.5 * (valueNoise(seed + 4U, x / 128.0, y / 128.0, size / 128) - 0.55), 0.0, 1.0);
-      const std::size_t o =
-          (static_cast<std::size_t>(y) * static_cast<std::size_t>(size) + static_cast<std::size_t>(x)) * 3;
-      t.rgb[o] = toByte((0.36 + 0.14 * dry) * s);
-      t.rgb[o + 1] = toByte((0.43 + 0.04 * dry) * s);
-      t.rgb[o + 2] = toByte((0.24 + 0.04 * dry) * s);
-    }
-  return t;
+  return makeTexture(size, [&](int x, int y) {
+    const double low = valueNoise(seed, x / 64.0, y / 64.0, size / 64);
+    const double mid = valueNoise(seed + 1U, x / 8.0, y / 8.0, size / 8);
+    const double fine = unitHash(seed + 2U, x, y);
+    const double strip = ((x / (size / 8)) % 2 == 0) ? 1.04 : 0.96;
+    const double s = (0.78 + 0.30 * low) * (0.92 + 0.12 * mid) * (0.94 + 0.12 * fine) * strip;
+    // Dry patches shift the hue towards straw.
+    const double dry = std::clamp(2.5 * (valueNoise(seed + 4U, x / 128.0, y / 128.0, size / 128) - 0.55), 0.0, 1.0);
+    return std::array<double, 3>{(0.36 + 0.14 * dry) * s, (0.43 + 0.04 * dry) * s, (0.24 + 0.04 * dry) * s};
+  });
 }
 
 /// Asphalt: grey with fine noise and darker rubber deposits handled by colour.
 Texture asphaltTexture(std::uint32_t seed, int size) {
-  Texture t;
-  t.width = t.height = size;
-  t.rgb.resize(static_cast<std::size_t>(size) * static_cast<std::size_t>(size) * 3);
-  for (int y = 0; y < size; ++y)
-    for (int x = 0; x < size; ++x) {
-      const double mid = valueNoise(seed, x / 16.0, y / 16.0, size / 16);
-      const double fine = unitHash(seed + 1U, x, y);
-      const double s = (0.93 + 0.10 * mid) * (0.95 + 0.10 * fine);
-      const std::size_t o =
-          (static_cast<std::size_t>(y) * static_cast<std::size_t>(size) + static_cast<std::size_t>(x)) * 3;
-      t.rgb[o] = t.rgb[o + 1] = toByte(s);
-      t.rgb[o + 2] = toByte(s * 1.02);
-    }
-  return t;
+  return makeTexture(size, [&](int x, int y) {
+    const double mid = valueNoise(seed, x / 16.0, y / 16.0, size / 16);
+    const double fine = unitHash(seed + 1U, x, y);
+    const double s = (0.93 + 0.10 * mid) * (0.95 + 0.10 * fine);
+    return std::array<double, 3>{s, s, s * 1.02};
+  });
 }
 
 /// 3 x 5 block glyphs (rows from the top), enough for runway designators.
