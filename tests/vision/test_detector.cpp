@@ -249,6 +249,12 @@ TEST_CASE("grey images (photographs) take the Canny-Hough path", "[vision][detec
   INFO(d.reason);
   REQUIRE(d.corners.size() == 4);
   for (const auto& c : d.corners) CHECK((c.uv - truth[static_cast<int>(c.corner)]).norm() < 0.35);
+  // The same grey picture decoded as BGR (as `hybridnav detect` reads files) takes the same path.
+  cv::Mat grey_bgr;
+  cv::cvtColor(grey, grey_bgr, cv::COLOR_GRAY2BGR);
+  const vision::Detection b = vision::RunwayDetector().detect(grey_bgr);
+  REQUIRE(b.corners.size() == 4);
+  for (std::size_t i = 0; i < 4; ++i) CHECK((b.corners[i].uv - d.corners[i].uv).norm() < 1e-9);
 }
 
 TEST_CASE("tracking mode re-acquires by a cold start when its prediction is stale", "[vision][detector][regression]") {

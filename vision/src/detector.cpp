@@ -613,10 +613,14 @@ Detection RunwayDetector::detect(const cv::Mat& image, const std::vector<CornerP
   // Contrast image of the region (float) and its 8-bit version for Canny.
   const cv::Mat region = image(roi);
   cv::Mat c8;
-  const bool vegetation = p.channel >= 0.5 && image.channels() == 3;
+  // The vegetation index needs colour: a grey image, or a grey photograph
+  // decoded as BGR (all three channels equal), takes the grey path.
+  cv::Mat ch[3];
+  if (image.channels() == 3) cv::split(region, ch);  // B, G, R
+  const bool colour = image.channels() == 3 && (cv::norm(ch[1], ch[0], cv::NORM_INF) > 0.0 ||
+                                                cv::norm(ch[2], ch[1], cv::NORM_INF) > 0.0);
+  const bool vegetation = p.channel >= 0.5 && colour;
   if (vegetation) {
-    cv::Mat ch[3];
-    cv::split(region, ch);  // B, G, R
     cv::subtract(ch[1], ch[0], c8);  // saturates at 0
     c8.convertTo(c8, CV_8U, 2.0);
   } else if (image.channels() == 3) {

@@ -149,7 +149,8 @@ class RunwayDetector {
  public:
   explicit RunwayDetector(DetectorParams params = {});
   const DetectorParams& params() const { return params_; }
-  /// Detects in an 8-bit BGR (or grey) image. With priors, tracking mode:
+  /// Detects in an 8-bit BGR (or grey) image; a BGR image whose channels are
+  /// all equal (a grey photograph read as colour) is treated as grey. With priors, tracking mode:
   /// the search is limited to a region around them and the runway whose
   /// corners are nearest to them is chosen.
   Detection detect(const cv::Mat& image, const std::vector<CornerPrior>& priors = {}) const;
