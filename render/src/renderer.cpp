@@ -8,6 +8,7 @@
 #include <vtkImageData.h>
 #include <vtkMatrix4x4.h>
 #include <vtkNew.h>
+#include <vtkShaderProperty.h>
 #include <vtkPointData.h>
 #include <vtkPoints.h>
 #include <vtkPolyData.h>
@@ -195,6 +196,13 @@ struct SceneRenderer::Impl {
   /// image: the layered renderers clear the depth buffer per layer (scene.hpp),
   /// so after them it holds only the last layer.
   vtkSmartPointer<vtkRenderer> depth_renderer;
+  /// The ground surfaces again, depth only (a fragment of alpha 0, which
+  /// VTK's blending leaves invisible), drawn just
+  /// before the Objects layer, which keeps that depth buffer: a building is
+  /// hidden where nearer ground is in front of it (the last pixel rows of a
+  /// runway far end against a town on the horizon), instead of being drawn
+  /// over every ground layer.
+  vtkSmartPointer<vtkRenderer> ground_depth_renderer;
   std::vector<vtkSmartPointer<vtkTexture>> textures;
   vtkNew<vtkUnsignedCharArray> pixels;
   std::vector<float> depth;
@@ -206,6 +214,7 @@ struct SceneRenderer::Impl {
   /// Range (m) along each pixel's ray from the depth buffer of the depth pass.
   void renderRange() {
     for (auto& r : renderers) r->DrawOff();
+    if (ground_depth_renderer) ground_depth_renderer->DrawOff();
     depth_renderer->DrawOn();
     window->Render();
     binding->check("rendering the depth pass");
@@ -215,6 +224,7 @@ struct SceneRenderer::Impl {
     binding->check("reading the depth buffer");
     depth_renderer->DrawOff();
     for (auto& r : renderers) r->DrawOn();
+    if (ground_depth_renderer) ground_depth_renderer->DrawOn();
     if (status != VTK_OK)
       throw RenderError(std::string(backendName(options.backend)) + ": reading the depth buffer failed");
     // Window depth z_w in [0, 1] -> camera-frame z (the glProjection near/far
@@ -277,8 +287,22 @@ SceneRenderer::SceneRenderer(const Scene& scene, const geometry::CameraIntrinsic
   m.camera->SetExplicitProjectionTransformMatrix(projection);
   m.camera->UseExplicitProjectionTransformMatrixOn();
 
+  const bool has_objects = std::any_of(scene.surfaces.begin(), scene.surfaces.end(), [](const Surface& s) {
+    return s.layer == Layer::Objects && !s.triangles.empty();
+  });
   for (int layer = 0; layer < kLayerCount; ++layer) {
+    if (layer == static_cast<int>(Layer::Objects) && has_objects) {
+      // Same layer, added first: drawn first, clears the depth buffer, writes
+      // the ground's depth without colour.
+      m.ground_depth_renderer = vtkSmartPointer<vtkRenderer>::New();
+      m.ground_depth_renderer->SetLayer(layer);
+      m.ground_depth_renderer->SetActiveCamera(m.camera);
+      m.ground_depth_renderer->InteractiveOff();
+      m.ground_depth_renderer->AutomaticLightCreationOff();
+      m.window->AddRenderer(m.ground_depth_renderer);
+    }
     auto renderer = vtkSmartPointer<vtkRenderer>::New();
+    if (layer == static_cast<int>(Layer::Objects) && has_objects) renderer->PreserveDepthBufferOn();
     renderer->SetLayer(layer);
     renderer->SetActiveCamera(m.camera);
     renderer->InteractiveOff();
@@ -306,6 +330,23 @@ SceneRenderer::SceneRenderer(const Scene& scene, const geometry::CameraIntrinsic
     if (surface.triangles.empty()) continue;
     const vtkSmartPointer<vtkActor> actor = makeActor(surface, m.textures);
     m.renderers[static_cast<std::size_t>(surface.layer)]->AddActor(actor);
+    if (m.ground_depth_renderer && surface.layer != Layer::Objects) {
+      // Same geometry, untextured, depth only. Its own mapper: a mapper shared
+      // by a textured and an untextured actor in one frame loses the texture.
+      vtkNew<vtkPolyDataMapper> mapper;
+      mapper->SetInputData(vtkPolyData::SafeDownCast(actor->GetMapper()->GetInputDataObject(0, 0)));
+      mapper->StaticOn();
+      mapper->ScalarVisibilityOff();
+      vtkNew<vtkActor> occluder;
+      occluder->SetMapper(mapper);
+      occluder->GetProperty()->LightingOff();
+      // Black with an alpha of 1e-6: VTK discards fragments of alpha 0 (the
+      // depth would go with them), its blending leaves the layers' colour
+      // unchanged to within 3e-4 of a digital number, and the depth is written.
+      occluder->GetShaderProperty()->AddFragmentShaderReplacement(
+          "//VTK::Light::Impl", false, "//VTK::Light::Impl\n  fragOutput0 = vec4(0.0, 0.0, 0.0, 1.0e-6);\n", false);
+      m.ground_depth_renderer->AddActor(occluder);
+    }
     if (fog) {
       vtkNew<vtkActor> depth_actor;  // same geometry, untextured
       depth_actor->SetMapper(actor->GetMapper());
@@ -321,6 +362,7 @@ SceneRenderer::~SceneRenderer() {
     impl_->context->makeCurrent();
     impl_->renderers.clear();
     impl_->depth_renderer = nullptr;
+    impl_->ground_depth_renderer = nullptr;
     impl_->window->Finalize();
     impl_->window = nullptr;
   }

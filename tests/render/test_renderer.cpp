@@ -2,6 +2,7 @@
 // other, and failures that must be reported rather than passed on.
 #include <Eigen/Eigenvalues>
 #include <Eigen/QR>
+#include <array>
 #include <catch2/catch.hpp>
 #include <cstdio>
 #include <cstdlib>
@@ -315,4 +316,32 @@ TEST_CASE("airport scene: the threshold corners of the ground truth are the runw
   CHECK(is_grass(0.5 * (left + right) + below));
   CHECK_FALSE(is_grass(left + 3.0 * across - below));
   CHECK_FALSE(is_grass(right - 3.0 * across - below));
+}
+
+TEST_CASE("an object behind nearer ground is hidden by it, not drawn over every ground layer", "[render][scene]") {
+  // A blue pavement from 20 m to 200 m ahead of a camera 2 m up, and a red
+  // wall 1 km ahead whose foot is sunk 20 m (as a distant town sits lower on
+  // a curved earth): between 0.010 and 0.022 rad below the horizon the line
+  // of sight meets the pavement before the wall.
+  render::Scene scene;
+  scene.sky_horizon = scene.sky_zenith = {0.0f, 0.0f, 0.0f};
+  scene.add("pavement", render::Layer::Pavement, {0.0f, 0.0f, 1.0f})
+      .addQuad({20.0, -30.0, 0.0}, {200.0, -30.0, 0.0}, {200.0, 30.0, 0.0}, {20.0, 30.0, 0.0});
+  scene.add("wall", render::Layer::Objects, {1.0f, 0.0f, 0.0f})
+      .addQuad({1000.0, -300.0, 20.0}, {1000.0, 300.0, 20.0}, {1000.0, 300.0, -20.0}, {1000.0, -300.0, -20.0});
+  const CameraIntrinsics k = intrinsics(700.0, 700.0, 319.5, 255.5);
+  const CameraPose pose = CameraPose::fromBody({0.0, 0.0, -2.0}, Eigen::Matrix3d::Identity(), CameraMount{});
+  for (int samples : {0, 4}) {
+    render::RenderOptions options;
+    options.multisamples = samples;
+    const render::RgbImage image = render::SceneRenderer(scene, k, options).render(pose);
+    auto at_depression = [&](double rad) {
+      const std::uint8_t* p = image.pixel(320, static_cast<int>(std::lround(255.5 + 700.0 * rad)));
+      return std::array<int, 3>{p[0], p[1], p[2]};
+    };
+    INFO(samples << " MSAA samples");
+    CHECK(at_depression(0.005) == std::array<int, 3>{255, 0, 0});      // wall above the pavement's far end
+    CHECK(at_depression(0.016) == std::array<int, 3>{0, 0, 255});  // pavement in front of the wall
+    CHECK(at_depression(0.050) == std::array<int, 3>{0, 0, 255});
+  }
 }
