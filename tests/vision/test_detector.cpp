@@ -48,6 +48,35 @@ cv::Mat syntheticRunway(const std::array<Vector2d, 4>& corners /* NL, NR, FL, FR
   return small;
 }
 
+/// The far end seen from the runway: the runway from below the image up to its
+/// far end at row `far_v`, 40 px wide, crossing its edges at about 7 deg; right
+/// behind the far end a grey town band (as grey as asphalt to the vegetation
+/// index) up to row 195, sky above, grass beside. Drawn at 8x and averaged down.
+cv::Mat rolloutView(double far_v, std::array<Vector2d, 2>* far_corners) {
+  constexpr int kScale = 8, kWidth = 640, kHeight = 512;
+  cv::Mat big(kHeight * kScale, kWidth * kScale, CV_8UC3, cv::Scalar(60, 120, 95));  // grass
+  auto big_pt = [&](double x, double y) {
+    return cv::Point(static_cast<int>(std::lround((x + 0.5) * kScale * 16.0)),
+                     static_cast<int>(std::lround((y + 0.5) * kScale * 16.0)));
+  };
+  auto band = [&](double y0, double y1, const cv::Scalar& colour) {
+    const std::vector<cv::Point> quad = {big_pt(-1.0, y0), big_pt(kWidth, y0), big_pt(kWidth, y1), big_pt(-1.0, y1)};
+    cv::fillConvexPoly(big, quad, colour, cv::LINE_8, 4);
+  };
+  band(-1.0, 195.0, cv::Scalar(210, 165, 130));   // sky
+  band(195.0, far_v, cv::Scalar(185, 194, 199));  // town
+  const double slope = 0.12, ul = 300.2, ur = 340.1;  // rows per pixel of the edges; far corners' u
+  const double bottom = 700.0;
+  const std::vector<cv::Point> runway = {big_pt(ul, far_v), big_pt(ur, far_v),
+                                         big_pt(ur + (bottom - far_v) / slope, bottom),
+                                         big_pt(ul - (bottom - far_v) / slope, bottom)};
+  cv::fillConvexPoly(big, runway, cv::Scalar(90, 88, 88), cv::LINE_8, 4);
+  cv::Mat small;
+  cv::resize(big, small, cv::Size(kWidth, kHeight), 0.0, 0.0, cv::INTER_AREA);
+  *far_corners = {Vector2d(ul, far_v), Vector2d(ur, far_v)};
+  return small;
+}
+
 }  // namespace
 
 TEST_CASE("fitLine recovers a line and its variances match the scatter", "[vision][geometry]") {
@@ -284,4 +313,33 @@ TEST_CASE("tracking mode re-acquires by a cold start when its prediction is stal
   for (const auto& r : results) CHECK(r.corners.size() == 4);
   const vision::EvaluationSummary s = vision::summarize(vision::evaluatedFrames(sequence, results));
   CHECK(s.all_visible.max_px < 0.7);
+}
+
+TEST_CASE("the far end seen from the runway, a grey town behind it: found when the image resolves it",
+          "[vision][detector]") {
+  // The vegetation index sees no end (town and sky are as grey as asphalt);
+  // the grey level does. Along the edge, an error of the end's row moves the
+  // corner 1 / 0.12 = 8 times as far: with the pixel grid's full-pixel step
+  // (edge_quantisation_px 1, no anti-aliasing) the corners are too uncertain
+  // to report, with the 1/8 px step of this 8x supersampled image they are not.
+  for (const double far_v : {203.3, 203.62}) {
+    std::array<Vector2d, 2> truth;
+    const cv::Mat image = rolloutView(far_v, &truth);
+    vision::DetectorParams params;
+    params.edge_quantisation_px = 0.125;
+    const vision::Detection d = vision::RunwayDetector(params).detect(image);
+    INFO("far end at row " << far_v << ": " << d.reason);
+    REQUIRE(d.corners.size() == 2);
+    for (const auto& c : d.corners) {
+      REQUIRE((c.corner == geometry::RunwayCorner::FarLeft || c.corner == geometry::RunwayCorner::FarRight));
+      const Vector2d e = c.uv - truth[c.corner == geometry::RunwayCorner::FarLeft ? 0 : 1];
+      const Eigen::Vector2d sigma = Eigen::SelfAdjointEigenSolver<Matrix2d>(c.cov_px2).eigenvalues().cwiseSqrt();
+      INFO(geometry::cornerName(c.corner) << " error " << e.transpose() << ", sigmas " << sigma.transpose());
+      CHECK(e.norm() < 0.6);
+      CHECK(e.dot(c.cov_px2.inverse() * e) < 9.0);
+      CHECK(sigma(1) < 1.0);
+    }
+    // Point-sampled frames: the same corners would be several pixels uncertain, and are not reported.
+    CHECK(vision::RunwayDetector().detect(image).corners.empty());
+  }
 }

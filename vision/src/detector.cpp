@@ -77,14 +77,21 @@ struct Hypothesis {
 
 class Pipeline {
  public:
-  Pipeline(const DetectorParams& p, const cv::Mat& contrast, cv::Point offset, int width, int height, bool vegetation)
-      : p_(p), s_{contrast, offset}, width_(width), height_(height), vegetation_(vegetation) {}
+  /// `luma`: the grey image of the region (vegetation channel only, else
+  /// empty), which tells the pavement from the grey things beyond a far end
+  /// seen from the runway (buildings, sky) that the vegetation index cannot.
+  Pipeline(const DetectorParams& p, const cv::Mat& contrast, const cv::Mat& luma, cv::Point offset, int width,
+           int height, bool vegetation)
+      : p_(p), s_{contrast, offset}, luma_{luma, offset}, width_(width), height_(height), vegetation_(vegetation) {}
+
+  /// What a line's profiles are taken of: the contrast image, or a function of the image point.
+  using Profile = std::function<double(const Vector2d&)>;
 
   /// Edge points of a line: profiles of length 2h along the normal of the
   /// coarse line (point c0, unit direction d) at along-positions [t0, t1];
   /// `sign` is the expected sign of the derivative along the normal.
   std::optional<ImageLine> refine(const Vector2d& c0, const Vector2d& d, double t0, double t1, double sign,
-                                  double* fraction) const {
+                                  double* fraction, const Profile& profile = {}) const {
     const Vector2d n(-d.y(), d.x());
     const double length = t1 - t0;
     *fraction = 0.0;
@@ -106,7 +113,10 @@ class Pipeline {
       const Vector2d c = c0 + t * d;
       if (!s_.inside(c - h * n) || !s_.inside(c + h * n)) continue;
       ++tried;
-      for (int k = 0; k < ns; ++k) prof[static_cast<std::size_t>(k)] = s_(c + (-h + k * ds) * n);
+      for (int k = 0; k < ns; ++k) {
+        const Vector2d x = c + (-h + k * ds) * n;
+        prof[static_cast<std::size_t>(k)] = profile ? profile(x) : s_(x);
+      }
       int best = -1;
       double best_g = 0.0;
       for (int k = 1; k + 1 < ns; ++k) {
@@ -151,74 +161,100 @@ class Pipeline {
       w.swap(kw);
     }
     if (line.direction.dot(d) < 0.0) line.direction = -line.direction;
-    // Points closer than 1 px apart are not independent.
-    if (step < 1.0) {
-      line.var_offset_px2 /= step;
-      line.var_theta_rad2 /= step;
+    // Edge points closer than error_correlation_px (at least 1 px) share their
+    // errors (the blur, the texture beside the edge, what lies beyond it): the
+    // fit counts 1 + span / that many independent points, not all of them.
+    {
+      double t_min = 1e300, t_max = -1e300;
+      for (const auto& x : pts) {
+        t_min = std::min(t_min, line.direction.dot(x - line.centroid));
+        t_max = std::max(t_max, line.direction.dot(x - line.centroid));
+      }
+      const double independent = 1.0 + (t_max - t_min) / std::max(1.0, p_.error_correlation_px);
+      const double factor = std::max(1.0, static_cast<double>(pts.size()) / independent);
+      line.var_offset_px2 *= factor;
+      line.var_theta_rad2 *= factor;
     }
-    // Quantisation: the renderer (and a camera) samples the edge on the pixel
-    // grid, so an edge along a pixel row or column is only known to within a
-    // pixel (variance 1/12 px^2), whatever the scatter of its points. A slanted
-    // edge crosses k = length x |sin| rows (or columns) and averages k + 1
+    // Quantisation: an image sampled at pixel centres (a render without
+    // anti-aliasing) shows an edge along a pixel row or column only to within
+    // a pixel, variance q^2 / 12 with q = edge_quantisation_px (1/4 for 4x
+    // multisampling), whatever the scatter of its points. A slanted edge
+    // crosses k = length x |sin| rows (or columns) and averages k + 1
     // independent phases of that error.
     const double slant = std::min(std::abs(line.direction.x()), std::abs(line.direction.y()));
     const double crossings = length * slant;
-    line.var_offset_px2 += 1.0 / (12.0 * (1.0 + crossings));
+    const double q = p_.edge_quantisation_px;
+    line.var_offset_px2 += q * q / (12.0 * (1.0 + crossings));
     *fraction = static_cast<double>(line.points) / static_cast<double>(tried);
     return line;
   }
 
-  /// Interior and exterior contrast at row v for edges (lp, ld), (rp, rd).
-  bool rowSample(const Hypothesis& hy, double v, double* interior, double* exterior) const {
+  /// Mean of `img` over two bands either side of the centreline between the
+  /// edges (lp, ld), (rp, rd) at row v (the centreline's paint is not the
+  /// runway's end), and the runway's width there.
+  double interiorMean(const Sampler& img, const Hypothesis& hy, double v, double* width) const {
     const double ul = uAtRow(hy.lp, hy.ld, v), ur = uAtRow(hy.rp, hy.rd, v);
     const double w = ur - ul;
-    if (!(w >= 1.0)) return false;
-    // Two bands either side of the centreline (its paint is not the runway's end).
+    *width = w;
     const int n = std::clamp(static_cast<int>(w / 6.0), 1, 5);
     double in = 0.0;
     for (int k = 0; k < n; ++k) {
       const double f = 0.2 + 0.2 * (n == 1 ? 0.5 : double(k) / (n - 1));
-      in += s_({ul + w * f, v}) + s_({ur - w * f, v});
+      in += img({ul + w * f, v}) + img({ur - w * f, v});
     }
-    *interior = in / (2 * n);
+    return in / (2 * n);
+  }
+
+  /// Interior and exterior contrast at row v for edges (lp, ld), (rp, rd).
+  bool rowSample(const Hypothesis& hy, double v, double* interior, double* exterior) const {
+    double w;
+    *interior = interiorMean(s_, hy, v, &w);
+    if (!(w >= 1.0)) return false;
     const double off = std::max(2.5, 0.25 * w);
-    *exterior = 0.5 * (s_({ul - off, v}) + s_({ur + off, v}));
+    *exterior = 0.5 * (s_({uAtRow(hy.lp, hy.ld, v) - off, v}) + s_({uAtRow(hy.rp, hy.rd, v) + off, v}));
     return true;
   }
 
-  /// Walks rows from v0 by dv (+0.5 down, -0.5 up) until the interior leaves
-  /// the pavement level; the crossing row (interpolated) or nan.
-  double walk(const Hypothesis& hy, double v0, double dv, double v_stop,
-              const std::function<bool(double)>& is_pavement, double tau) const {
-    double prev_in = std::nan("");
+  /// Walks rows from v0 by dv (+0.5 down, -0.5 up) until the interior stops
+  /// being pavement, `beyond(v)` > 0 (its interior sample at row v, or nan
+  /// where the row cannot be sampled); the crossing row (interpolated) or nan.
+  double walk(double v0, double dv, double v_stop, const std::function<double(double)>& beyond) const {
+    double prev = std::nan("");
     for (double v = v0; dv > 0.0 ? v <= v_stop : v >= v_stop; v += dv) {
-      double in, ex;
-      if (!rowSample(hy, v, &in, &ex)) break;
-      if (!is_pavement(in)) {
+      const double b = beyond(v);
+      if (std::isnan(b)) break;
+      if (b > 0.0) {
         // Confirm half a pixel further (a single bilinear sample is not an end), then interpolate the crossing.
-        double in2, ex2;
-        if (rowSample(hy, v + dv, &in2, &ex2) && is_pavement(in2)) {
-          prev_in = in;
+        const double b2 = beyond(v + dv);
+        if (!std::isnan(b2) && !(b2 > 0.0)) {
+          prev = b;
           continue;
         }
-        if (std::isnan(prev_in)) return std::nan("");
-        return v - dv * (in - tau) / (in - prev_in + 1e-12);
+        if (std::isnan(prev)) return std::nan("");
+        return v - dv * b / (b - prev + 1e-12);
       }
-      prev_in = in;
+      prev = b;
     }
     return std::nan("");
+  }
+
+  /// Mean of the luma image over the interior bands of rowSample at row v.
+  double lumaAtRow(const Hypothesis& hy, double v) const {
+    double w;
+    return interiorMean(luma_, hy, v, &w);
   }
 
   /// Finds the near threshold and the far end of a hypothesis along its rows,
   /// then refines the four lines. Returns false when no end was found.
   bool complete(Hypothesis& hy) const {
     // Pavement level between the supporting segments' rows.
-    std::vector<double> ins, exs;
+    std::vector<double> ins, exs, lumas;
     for (double v = hy.v_lo; v <= hy.v_hi; v += std::max(1.0, (hy.v_hi - hy.v_lo) / 20.0)) {
       double in, ex;
       if (rowSample(hy, v, &in, &ex)) {
         ins.push_back(in);
         exs.push_back(ex);
+        if (vegetation_) lumas.push_back(lumaAtRow(hy, v));
       }
     }
     if (ins.size() < 2) return false;
@@ -226,13 +262,39 @@ class Pipeline {
     if (hy.polarity * (grass - pave) < p_.min_contrast) return false;
     if (vegetation_ && pave > p_.max_pavement_level) return false;
     const double tau = 0.5 * (pave + grass);
-    auto isPavement = [&](double in) { return hy.polarity * (in - tau) < 0.0; };
+    // Beyond the pavement: the contrast image past its midpoint between
+    // pavement and grass. When that finds no far end, the vegetation channel
+    // also takes a grey level far from the pavement's: a town or the sky right
+    // behind the far end, on the horizon when seen from the runway, is as grey
+    // as asphalt to the vegetation index. (Only then: to the grey level, the
+    // far end's paint would also end the pavement, a few tenths of a pixel
+    // early when seen from the approach.)
+    const double pave_luma = vegetation_ ? median(lumas) : 0.0;
+    const double luma_step = 3.0 * p_.min_contrast;
+    auto beyondNear = [&](double v) {
+      double in, ex;
+      return rowSample(hy, v, &in, &ex) ? hy.polarity * (in - tau) : std::nan("");
+    };
+    auto beyondFar = [&](double v) {
+      const double b = beyondNear(v);
+      if (!vegetation_ || std::isnan(b)) return b;
+      // Both in contrast units: the midpoint crossing, or the grey level luma_step / 2 off the pavement.
+      return std::max(b, std::abs(lumaAtRow(hy, v) - pave_luma) - 0.5 * luma_step);
+    };
     // Walk down from the segments to the near threshold and up to the far end.
     const double v_mid = 0.5 * (hy.v_lo + hy.v_hi);
     const double v_bottom = s_.offset.y + s_.img.rows - 1.0;
-    const double v_top = std::max(static_cast<double>(s_.offset.y), hy.vp.y() + 1.0);
-    const double near_v = walk(hy, v_mid, 0.5, v_bottom, isPavement, tau);
-    const double far_v = walk(hy, v_mid, -0.5, v_top, isPavement, tau);
+    const double v_top = std::max(static_cast<double>(s_.offset.y), hy.vp.y() + 0.5);
+    const double near_v = walk(v_mid, 0.5, v_bottom, beyondNear);
+    double far_v = walk(v_mid, -0.5, v_top, beyondNear);
+    const bool far_by_luma = vegetation_ && std::isnan(far_v);
+    if (far_by_luma) {
+      // Down from where the runway is 2 px wide to where the pavement starts:
+      // walking up instead would stop at the first painted marking.
+      const double widening = std::abs(hy.rd.x() / hy.rd.y() - hy.ld.x() / hy.ld.y());  // px of width per row
+      const double v_start = hy.vp.y() + 2.0 / std::max(widening, 1e-6);
+      if (v_start < v_mid) far_v = walk(v_start, 0.5, v_mid, [&](double v) { return -beyondFar(v); });
+    }
     if (std::isnan(near_v) && std::isnan(far_v)) return false;
     hy.contrast = std::abs(grass - pave);
 
@@ -247,12 +309,13 @@ class Pipeline {
       // End lines between the edges. Along +d (to the right); normal (-d.y, d.x)
       // points down for d = (1, 0): near: pavement (up) to grass (down): derivative
       // sign = polarity; far: the opposite.
-      auto endLine = [&](const Vector2d& c, const Vector2d& d, double sign, double* fraction) {
+      auto endLine = [&](const Vector2d& c, const Vector2d& d, double sign, double* fraction,
+                         const Profile& profile = {}) {
         const auto a = intersectRays(c, d, lp, ld), b = intersectRays(c, d, rp, rd);
         if (!a || !b) return std::optional<ImageLine>();
         const double ta = d.dot(*a - c), tb = d.dot(*b - c);
         const double e = std::min(ex, 0.2 * std::abs(tb - ta));
-        auto line = refine(c, d, std::min(ta, tb) + e, std::max(ta, tb) - e, sign, fraction);
+        auto line = refine(c, d, std::min(ta, tb) + e, std::max(ta, tb) - e, sign, fraction, profile);
         // Its points must spread across the runway, not bunch at one side.
         if (line && std::abs(d.dot(line->centroid - c) - 0.5 * (ta + tb)) > 0.2 * std::abs(tb - ta)) line.reset();
         return line;
@@ -265,7 +328,15 @@ class Pipeline {
         }
       }
       if (!std::isnan(far_v)) {
-        hy.far_line = endLine(far_c, far_d, -hy.polarity, &hy.fraction_far);
+        // The far end's profiles: how far from pavement a point is, in
+        // contrast units (the vegetation index above the pavement's, or the
+        // grey level's distance from the pavement's, whichever is larger),
+        // falling from beyond the end onto the pavement.
+        const Profile off_pavement = [&](const Vector2d& x) {
+          return std::max(hy.polarity * (s_(x) - pave), std::abs(luma_(x) - pave_luma));
+        };
+        hy.far_line = far_by_luma ? endLine(far_c, far_d, -1.0, &hy.fraction_far, off_pavement)
+                                  : endLine(far_c, far_d, -hy.polarity, &hy.fraction_far);
         if (hy.far_line) {
           far_c = hy.far_line->centroid;
           far_d = hy.far_line->direction;
@@ -346,6 +417,7 @@ class Pipeline {
  private:
   const DetectorParams& p_;
   Sampler s_;
+  Sampler luma_;
   int width_, height_;
   bool vegetation_;
 };
@@ -438,6 +510,14 @@ const std::vector<ParameterInfo>& parameterTable() {
        "tracking: the search region is at least this wide and high (px), so that a prediction of one corner "
        "or one side still holds both edges"},
       {"sigma_floor_px", &P::sigma_floor_px, 0, 5, false, "lower bound of a line fit's residual sigma (px)"},
+      {"error_correlation_px", &P::error_correlation_px, 1, 1000, false,
+       "edge points of a line closer than this (px) along it share their errors (blur, the texture beside the "
+       "edge, what lies beyond it): a line spanning L px counts 1 + L / this independent points"},
+      {"edge_quantisation_px", &P::edge_quantisation_px, 0, 1, false,
+       "step (px) in which the image resolves the position of an edge along a pixel row or column, added to "
+       "the line covariance as step^2 / 12: 1 for images sampled at pixel centres (hybridnav render without "
+       "--msaa), 1 / N for N-sample anti-aliasing rendered (--msaa 4: 0.25), 0 for a camera whose optics "
+       "blur every edge over several pixels"},
       {"covariance_scale", &P::covariance_scale, 0.01, 100, false,
        "factor applied to the fitted corner covariance (set by tuning for normalised errors near 1 per dof)"},
       {"max_end_lean_deg", &P::max_end_lean_deg, 1, 80, false,
@@ -447,8 +527,9 @@ const std::vector<ParameterInfo>& parameterTable() {
        "smallest ratio of the runway's image depth (near to far end) to its near-end width when both ends are "
        "seen (a runway on a 3 deg path is several times deeper than wide; a town band on the horizon is not)"},
       {"min_corner_angle_deg", &P::min_corner_angle_deg, 0, 89, false,
-       "an edge and an end line crossing at a smaller angle give no corner (deg): the far end seen from the "
-       "runway, where a quantised end row moves the corner along the edge by several pixels"},
+       "an edge and an end line crossing at a smaller angle give no corner (deg); above it the corner's "
+       "covariance (max_sigma_px) decides: the far end seen from the runway crosses its edges at 5-10 deg, "
+       "where an error of its row moves the corner along the edge 6-11 times as far"},
       {"max_sigma_px", &P::max_sigma_px, 0.1, 1000, false,
        "corners whose reported sigma (major axis) exceeds this are not reported (px); an edge meeting its end "
        "line at a grazing angle, as the far end seen from the runway, gives such corners"},
@@ -620,9 +701,14 @@ Detection RunwayDetector::detect(const cv::Mat& image, const std::vector<CornerP
   const bool colour = image.channels() == 3 && (cv::norm(ch[1], ch[0], cv::NORM_INF) > 0.0 ||
                                                 cv::norm(ch[2], ch[1], cv::NORM_INF) > 0.0);
   const bool vegetation = p.channel >= 0.5 && colour;
+  cv::Mat lf;  // vegetation channel: the grey image too, for the far end
   if (vegetation) {
     cv::subtract(ch[1], ch[0], c8);  // saturates at 0
     c8.convertTo(c8, CV_8U, 2.0);
+    cv::Mat grey;
+    cv::cvtColor(region, grey, cv::COLOR_BGR2GRAY);
+    if (p.blur_sigma_px > 0.05) cv::GaussianBlur(grey, grey, cv::Size(0, 0), p.blur_sigma_px);
+    grey.convertTo(lf, CV_32F);
   } else if (image.channels() == 3) {
     cv::cvtColor(region, c8, cv::COLOR_BGR2GRAY);
   } else {
@@ -696,7 +782,7 @@ Detection RunwayDetector::detect(const cv::Mat& image, const std::vector<CornerP
   if (segs.size() > 300) segs.resize(300);  // longest first
 
   // Edge pairs.
-  const Pipeline pipeline(p, cf, roi.tl(), width, height, vegetation);
+  const Pipeline pipeline(p, cf, lf, roi.tl(), width, height, vegetation);
   std::vector<Hypothesis> hyps;
   const std::vector<double> polarities = vegetation ? std::vector<double>{1.0} : std::vector<double>{1.0, -1.0};
   for (double pol : polarities)

@@ -77,10 +77,12 @@ struct DetectorParams {
   double track_margin_px = 10;          ///< ... plus this margin
   double track_min_region_px = 160;     ///< tracking: smallest width and height of the search region
   double sigma_floor_px = 0.08;         ///< lower bound of the reported corner sigma
+  double error_correlation_px = 1.0;    ///< edge points closer than this along a line share their errors
+  double edge_quantisation_px = 1.0;    ///< step in which the pixel grid resolves an edge along a row (1: no anti-aliasing)
   double covariance_scale = 1.0;        ///< factor on the fitted covariance (consistency tuning)
   double max_end_lean_deg = 12;         ///< end lines lean at most this from the perpendicular of the bisector
   double min_aspect = 0.5;              ///< image depth / near width of a runway seen at both ends, at least
-  double min_corner_angle_deg = 20;     ///< edges and end lines crossing at a smaller angle give no corner
+  double min_corner_angle_deg = 3;      ///< edges and end lines crossing at a smaller angle give no corner
   double max_sigma_px = 1.0;            ///< corners with a larger reported sigma (major axis) are not reported
   double min_confidence = 0.3;          ///< detections below this confidence are not reported
 };
