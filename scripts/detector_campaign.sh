@@ -6,13 +6,16 @@
 # that tuning never saw, evaluates every sequence with them in cold and
 # tracking mode, and writes one markdown table of the figures.
 #
-#   scripts/detector_campaign.sh [-o DIR] [-b HYBRIDNAV] [-r RATE] [-e EVERY] [-a]
+#   scripts/detector_campaign.sh [-o DIR] [-b HYBRIDNAV] [-r RATE] [-e EVERY] [-m MSAA] [-a]
 #
 # Defaults: DIR = results/detector, HYBRIDNAV = build/bin/hybridnav, RATE = 2
 # frames per second (sequences and tuning are done once and reused), EVERY = 4
-# (tuning uses one 14L frame in 4). -a only assembles DIR/report.md from what
-# is in DIR. The fog sequences start at t = 220 s (8.5 km from the
-# threshold), since fog hides the runway beyond. About 25 min on 2 cores.
+# (tuning uses one 14L frame in 4), MSAA = 4 samples per pixel: the frames
+# integrate over the pixel as a camera does, and the detector is told the
+# step in which they resolve an edge (edge_quantisation_px = 1 / MSAA; -m 0:
+# point-sampled frames, 1). -a only assembles DIR/report.md from what is in
+# DIR. The fog sequences start at t = 220 s (8.5 km from the threshold), since
+# fog hides the runway beyond. About 30 min on 2 cores.
 # Needs bash and python3 (standard library only).
 set -euo pipefail
 
@@ -21,35 +24,41 @@ out="$root/results/detector"
 bin="$root/build/bin/hybridnav"
 rate=2
 every=4
+msaa=4
 assemble_only=0
-usage() { sed -n '2,17p' "$0" | sed 's/^# \{0,1\}//'; }
-while getopts "o:b:r:e:ah" opt; do
+usage() { sed -n '2,20p' "$0" | sed 's/^# \{0,1\}//'; }
+while getopts "o:b:r:e:m:ah" opt; do
   case "$opt" in
     o) out="$OPTARG" ;;
     b) bin="$OPTARG" ;;
     r) rate="$OPTARG" ;;
     e) every="$OPTARG" ;;
+    m) msaa="$OPTARG" ;;
     a) assemble_only=1 ;;
     h) usage; exit 0 ;;
     *) usage >&2; exit 2 ;;
   esac
 done
 [[ "$every" =~ ^[1-9][0-9]*$ ]] || { echo "detector_campaign.sh: -e '$every': accepted an integer >= 1" >&2; exit 2; }
+[[ "$msaa" =~ ^(0|1|2|4|8|16)$ ]] || { echo "detector_campaign.sh: -m '$msaa': accepted 0, 1, 2, 4, 8 or 16" >&2; exit 2; }
 [ -x "$bin" ] || { echo "detector_campaign.sh: $bin: not an executable (build first: scripts/setup.sh)" >&2; exit 2; }
 mkdir -p "$out"
 
 render() {  # name, extra arguments
   local name="$1"
   shift
-  [ -d "$out/frames_$name" ] || "$bin" render --out "$out/frames_$name" --rate "$rate" --quiet "$@"
+  [ -d "$out/frames_$name" ] || "$bin" render --out "$out/frames_$name" --rate "$rate" --msaa "$msaa" --quiet "$@"
 }
 if [ "$assemble_only" = 0 ]; then
+  # The parameters tuning does not vary: how finely the frames resolve an edge.
+  python3 -c "import sys; m = int(sys.argv[1]); print('edge_quantisation_px:', 1.0 / m if m > 1 else 1.0)" "$msaa" \
+    > "$out/base_params.yaml"
   render 14R_clear
   render 14L_clear --set trajectory.runway=14L
   for v in cat1 cat2 cat3; do render "14R_$v" --from 220 --set render.visibility=$v; done
   [ -f "$out/tune/best_params.yaml" ] ||
     "$bin" tune --frames "$out/frames_14L_clear" --every "$every" --score-frames "$out/frames_14R_clear" \
-      --out "$out/tune" --quiet
+      --params "$out/base_params.yaml" --grid "$root/assets/detector/tune_grid.yaml" --out "$out/tune" --quiet
   for s in 14R_clear 14R_cat1 14R_cat2 14R_cat3 14L_clear; do
     for mode in cold track; do
       "$bin" eval-detector --frames "$out/frames_$s" --params "$out/tune/best_params.yaml" --mode "$mode" \
@@ -66,6 +75,8 @@ def pct(x): return "-" if x is None else f"{100 * x:.1f} %"
 def px(x): return "-" if x is None else f"{x:.2f}"
 lines = ["# Runway detector campaign", "",
          "`scripts/detector_campaign.sh` (tuned on 14L, `tune/best_params.yaml`; 14R never used for tuning).", "",
+         "Frames and the parameters tuning does not vary: `" + (open(os.path.join(out, "base_params.yaml")).read().strip()
+          if os.path.exists(os.path.join(out, "base_params.yaml")) else "built-in") + "` (`base_params.yaml`).", "",
          "Eligible corners: visible, runway at least 20 px wide. Approach: while the landing threshold is ahead.", "",
          "| sequence | mode | detection (eligible) | detection (approach) | RMS < 4 km (px) | p95 < 4 km (px) | gross | NEES/dof | 0-1 km det. / RMS | 1-2 km | 2-4 km | 4-8 km | ms/frame |",
          "|---|---|---:|---:|---:|---:|---:|---:|---|---|---|---|---:|"]

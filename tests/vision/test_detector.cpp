@@ -315,7 +315,7 @@ TEST_CASE("tracking mode re-acquires by a cold start when its prediction is stal
   CHECK(s.all_visible.max_px < 0.7);
 }
 
-TEST_CASE("the far end seen from the runway, a grey town behind it: found when the image resolves it",
+TEST_CASE("far_end_by_grey: the far end seen from the runway, a grey town behind it, found when the image resolves it",
           "[vision][detector]") {
   // The vegetation index sees no end (town and sky are as grey as asphalt);
   // the grey level does. Along the edge, an error of the end's row moves the
@@ -326,6 +326,8 @@ TEST_CASE("the far end seen from the runway, a grey town behind it: found when t
     std::array<Vector2d, 2> truth;
     const cv::Mat image = rolloutView(far_v, &truth);
     vision::DetectorParams params;
+    params.far_end_by_grey = 1;
+    CHECK(vision::RunwayDetector(params).detect(image).corners.empty());  // point-sampled frames: too uncertain
     params.edge_quantisation_px = 0.125;
     const vision::Detection d = vision::RunwayDetector(params).detect(image);
     INFO("far end at row " << far_v << ": " << d.reason);
@@ -339,7 +341,6 @@ TEST_CASE("the far end seen from the runway, a grey town behind it: found when t
       CHECK(e.dot(c.cov_px2.inverse() * e) < 9.0);
       CHECK(sigma(1) < 1.0);
     }
-    // Point-sampled frames: the same corners would be several pixels uncertain, and are not reported.
-    CHECK(vision::RunwayDetector().detect(image).corners.empty());
+    CHECK(vision::RunwayDetector().detect(image).corners.empty());  // far_end_by_grey off: no far end
   }
 }

@@ -77,8 +77,8 @@ struct Hypothesis {
 
 class Pipeline {
  public:
-  /// `luma`: the grey image of the region (vegetation channel only, else
-  /// empty), which tells the pavement from the grey things beyond a far end
+  /// `luma`: the grey image of the region (vegetation channel with
+  /// far_end_by_grey only, else empty), which tells the pavement from the grey things beyond a far end
   /// seen from the runway (buildings, sky) that the vegetation index cannot.
   Pipeline(const DetectorParams& p, const cv::Mat& contrast, const cv::Mat& luma, cv::Point offset, int width,
            int height, bool vegetation)
@@ -254,7 +254,7 @@ class Pipeline {
       if (rowSample(hy, v, &in, &ex)) {
         ins.push_back(in);
         exs.push_back(ex);
-        if (vegetation_) lumas.push_back(lumaAtRow(hy, v));
+        if (grey_far_end()) lumas.push_back(lumaAtRow(hy, v));
       }
     }
     if (ins.size() < 2) return false;
@@ -263,13 +263,13 @@ class Pipeline {
     if (vegetation_ && pave > p_.max_pavement_level) return false;
     const double tau = 0.5 * (pave + grass);
     // Beyond the pavement: the contrast image past its midpoint between
-    // pavement and grass. When that finds no far end, the vegetation channel
-    // also takes a grey level far from the pavement's: a town or the sky right
-    // behind the far end, on the horizon when seen from the runway, is as grey
-    // as asphalt to the vegetation index. (Only then: to the grey level, the
-    // far end's paint would also end the pavement, a few tenths of a pixel
-    // early when seen from the approach.)
-    const double pave_luma = vegetation_ ? median(lumas) : 0.0;
+    // pavement and grass. With far_end_by_grey, when that finds no far end,
+    // the vegetation channel also takes a grey level far from the pavement's:
+    // a town or the sky right behind the far end, on the horizon when seen
+    // from the runway, is as grey as asphalt to the vegetation index. (Only
+    // then: to the grey level, the far end's paint would also end the
+    // pavement, a few tenths of a pixel early when seen from the approach.)
+    const double pave_luma = grey_far_end() ? median(lumas) : 0.0;
     const double luma_step = 3.0 * p_.min_contrast;
     auto beyondNear = [&](double v) {
       double in, ex;
@@ -277,7 +277,7 @@ class Pipeline {
     };
     auto beyondFar = [&](double v) {
       const double b = beyondNear(v);
-      if (!vegetation_ || std::isnan(b)) return b;
+      if (!grey_far_end() || std::isnan(b)) return b;
       // Both in contrast units: the midpoint crossing, or the grey level luma_step / 2 off the pavement.
       return std::max(b, std::abs(lumaAtRow(hy, v) - pave_luma) - 0.5 * luma_step);
     };
@@ -287,7 +287,7 @@ class Pipeline {
     const double v_top = std::max(static_cast<double>(s_.offset.y), hy.vp.y() + 0.5);
     const double near_v = walk(v_mid, 0.5, v_bottom, beyondNear);
     double far_v = walk(v_mid, -0.5, v_top, beyondNear);
-    const bool far_by_luma = vegetation_ && std::isnan(far_v);
+    const bool far_by_luma = grey_far_end() && std::isnan(far_v);
     if (far_by_luma) {
       // Down from where the runway is 2 px wide to where the pavement starts:
       // walking up instead would stop at the first painted marking.
@@ -420,6 +420,8 @@ class Pipeline {
   Sampler luma_;
   int width_, height_;
   bool vegetation_;
+  /// far_end_by_grey on the vegetation channel (the luma image is then given).
+  bool grey_far_end() const { return vegetation_ && !luma_.img.empty(); }
 };
 
 /// Merges collinear segments of the same polarity (greedy, by length).
@@ -510,6 +512,10 @@ const std::vector<ParameterInfo>& parameterTable() {
        "tracking: the search region is at least this wide and high (px), so that a prediction of one corner "
        "or one side still holds both edges"},
       {"sigma_floor_px", &P::sigma_floor_px, 0, 5, false, "lower bound of a line fit's residual sigma (px)"},
+      {"far_end_by_grey", &P::far_end_by_grey, 0, 1, true,
+       "vegetation channel: 1 looks for a far end the vegetation index cannot see (a grey town or the sky right "
+       "behind it, as from the runway) by the grey level, walking down from the vanishing point to the first "
+       "pavement row; off by default: a road or a taxiway beyond the end, or fog, fools it (see README)"},
       {"error_correlation_px", &P::error_correlation_px, 1, 1000, false,
        "edge points of a line closer than this (px) along it share their errors (blur, the texture beside the "
        "edge, what lies beyond it): a line spanning L px counts 1 + L / this independent points"},
@@ -701,14 +707,16 @@ Detection RunwayDetector::detect(const cv::Mat& image, const std::vector<CornerP
   const bool colour = image.channels() == 3 && (cv::norm(ch[1], ch[0], cv::NORM_INF) > 0.0 ||
                                                 cv::norm(ch[2], ch[1], cv::NORM_INF) > 0.0);
   const bool vegetation = p.channel >= 0.5 && colour;
-  cv::Mat lf;  // vegetation channel: the grey image too, for the far end
+  cv::Mat lf;  // vegetation channel with far_end_by_grey: the grey image too, for the far end
   if (vegetation) {
     cv::subtract(ch[1], ch[0], c8);  // saturates at 0
     c8.convertTo(c8, CV_8U, 2.0);
-    cv::Mat grey;
-    cv::cvtColor(region, grey, cv::COLOR_BGR2GRAY);
-    if (p.blur_sigma_px > 0.05) cv::GaussianBlur(grey, grey, cv::Size(0, 0), p.blur_sigma_px);
-    grey.convertTo(lf, CV_32F);
+    if (p.far_end_by_grey >= 0.5) {
+      cv::Mat grey;
+      cv::cvtColor(region, grey, cv::COLOR_BGR2GRAY);
+      if (p.blur_sigma_px > 0.05) cv::GaussianBlur(grey, grey, cv::Size(0, 0), p.blur_sigma_px);
+      grey.convertTo(lf, CV_32F);
+    }
   } else if (image.channels() == 3) {
     cv::cvtColor(region, c8, cv::COLOR_BGR2GRAY);
   } else {

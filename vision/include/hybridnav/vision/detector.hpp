@@ -77,6 +77,7 @@ struct DetectorParams {
   double track_margin_px = 10;          ///< ... plus this margin
   double track_min_region_px = 160;     ///< tracking: smallest width and height of the search region
   double sigma_floor_px = 0.08;         ///< lower bound of the reported corner sigma
+  double far_end_by_grey = 0;           ///< 1: a far end unseen by the vegetation index is looked for by the grey level
   double error_correlation_px = 1.0;    ///< edge points closer than this along a line share their errors
   double edge_quantisation_px = 1.0;    ///< step in which the pixel grid resolves an edge along a row (1: no anti-aliasing)
   double covariance_scale = 1.0;        ///< factor on the fitted covariance (consistency tuning)
