@@ -342,5 +342,14 @@ TEST_CASE("far_end_by_grey: the far end seen from the runway, a grey town behind
       CHECK(sigma(1) < 1.0);
     }
     CHECK(vision::RunwayDetector().detect(image).corners.empty());  // far_end_by_grey off: no far end
+    // covariance_scale calibrates the reported covariance only: the same
+    // corners, however large it makes their sigma (max_sigma_px reads the fit).
+    params.covariance_scale = 25.0;
+    const vision::Detection scaled = vision::RunwayDetector(params).detect(image);
+    REQUIRE(scaled.corners.size() == d.corners.size());
+    for (std::size_t k = 0; k < d.corners.size(); ++k) {
+      CHECK(scaled.corners[k].uv == d.corners[k].uv);
+      CHECK((scaled.corners[k].cov_px2 - 25.0 * d.corners[k].cov_px2).norm() < 1e-9 * scaled.corners[k].cov_px2.norm());
+    }
   }
 }

@@ -537,8 +537,8 @@ const std::vector<ParameterInfo>& parameterTable() {
        "covariance (max_sigma_px) decides: the far end seen from the runway crosses its edges at 5-10 deg, "
        "where an error of its row moves the corner along the edge 6-11 times as far"},
       {"max_sigma_px", &P::max_sigma_px, 0.1, 1000, false,
-       "corners whose reported sigma (major axis) exceeds this are not reported (px); an edge meeting its end "
-       "line at a grazing angle, as the far end seen from the runway, gives such corners"},
+       "corners whose fitted sigma (major axis, before covariance_scale) exceeds this are not reported (px); an "
+       "edge meeting its end line at a grazing angle, as the far end seen from the runway, gives such corners"},
       {"min_confidence", &P::min_confidence, 0, 1, false, "corners below this confidence are not reported"},
   };
   return table;
@@ -891,11 +891,14 @@ Detection RunwayDetector::detect(const cv::Mat& image, const std::vector<CornerP
     CornerDetection d;
     d.corner = c;
     d.uv = *x;
-    d.cov_px2 = p.covariance_scale * cov;
     // An ill-conditioned corner (an edge meeting its end line at a grazing
-    // angle, as the far end seen from the runway) is not reported.
-    if (!(std::sqrt(Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d>(d.cov_px2).eigenvalues()(1)) <= p.max_sigma_px))
+    // angle, as the far end seen from the runway) is not reported. The gate
+    // reads the fitted covariance, before covariance_scale: calibrating the
+    // reported covariance does not change which corners are reported (and
+    // tune may share one detector run between scales).
+    if (!(std::sqrt(Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d>(cov).eigenvalues()(1)) <= p.max_sigma_px))
       return;
+    d.cov_px2 = p.covariance_scale * cov;
     d.confidence = confidenceOf(h, ef, nf, p.min_contrast);
     if (d.confidence < p.min_confidence) return;
     for (const auto& pr : priors)
