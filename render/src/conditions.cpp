@@ -45,6 +45,13 @@ std::uint8_t toByte(float value) {
   return static_cast<std::uint8_t>(std::clamp(std::lround(value), 0L, 255L));
 }
 
+/// toByte for a value known to lie in [0, 255.49]: the same rounding (half
+/// away from zero; for such a float, value + 0.5 is exact in double and
+/// truncation is then the rounding), without a library call per channel.
+inline std::uint8_t toByteInRange(float value) {
+  return static_cast<std::uint8_t>(static_cast<double>(value) + 0.5);
+}
+
 /// Separable Gaussian blur of one float plane, edges clamped.
 void blurPlane(std::vector<float>& plane, int width, int height, double sigma_px) {
   const int radius = std::max(1, static_cast<int>(std::ceil(3.0 * sigma_px)));
@@ -122,7 +129,8 @@ void applyFog(RgbImage& image, const std::vector<float>& range_m, const Conditio
     const float d = range_m[i];
     const float t = std::isfinite(d) ? std::exp(-extinction * d) : 0.0f;
     std::uint8_t* p = image.rgb.data() + 3 * i;
-    for (int c = 0; c < 3; ++c) p[c] = toByte(t * static_cast<float>(p[c]) + (1.0f - t) * fog[c]);
+    // A convex combination of two values in [0, 255]: in range.
+    for (int c = 0; c < 3; ++c) p[c] = toByteInRange(t * static_cast<float>(p[c]) + (1.0f - t) * fog[c]);
   }
 }
 
