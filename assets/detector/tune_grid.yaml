@@ -3,9 +3,12 @@
 # (gross <= 0.5 %, p95 below 4 km <= 1.5 px) by detection rate is kept.
 # Centred on the values the first campaign chose (now the built-in defaults),
 # plus how far along a line edge-point errors are correlated, which sets the
-# relative weight of short lines (a far end seen from the runway) and long ones.
+# relative weight of short lines (a far end seen from the runway) and long ones,
+# and a lighter blur (0.4 px): seen from the runway, the grass beyond the far
+# end is a band of 1-3 px under the grey town or sky, whose far edge a wider
+# blur pulls the far end's gradient peak away from (towards the pavement).
 max_pavement_level: [20, 30]
-blur_sigma_px: [0.8, 1.2]
+blur_sigma_px: [0.4, 0.8, 1.2]
 profile_half_px: [3, 4]
 error_correlation_px: [1, 6, 15]
 covariance_scale: [0.5, 1, 2, 4]
