@@ -9,13 +9,13 @@
 #   scripts/detector_campaign.sh [-o DIR] [-b HYBRIDNAV] [-r RATE] [-e EVERY] [-m MSAA] [-a]
 #
 # Defaults: DIR = results/detector, HYBRIDNAV = build/bin/hybridnav, RATE = 2
-# frames per second (sequences and tuning are done once and reused), EVERY = 4
-# (tuning uses one 14L frame in 4), MSAA = 4 samples per pixel: the frames
+# frames per second (sequences and tuning are done once and reused), EVERY = 1
+# (tuning uses every 14L frame; N: one in N), MSAA = 4 samples per pixel: the frames
 # integrate over the pixel as a camera does, and the detector is told the
 # step in which they resolve an edge (edge_quantisation_px = 1 / MSAA; -m 0:
 # point-sampled frames, 1). -a only assembles DIR/report.md from what is in
 # DIR. The fog sequences start at t = 220 s (8.5 km from the threshold), since
-# fog hides the runway beyond. About 30 min on 2 cores.
+# fog hides the runway beyond. About 10 min on 2 cores.
 # Needs bash and python3 (standard library only).
 set -euo pipefail
 
@@ -23,7 +23,7 @@ root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 out="$root/results/detector"
 bin="$root/build/bin/hybridnav"
 rate=2
-every=4
+every=1
 msaa=4
 assemble_only=0
 usage() { sed -n '2,20p' "$0" | sed 's/^# \{0,1\}//'; }

@@ -1,14 +1,18 @@
 # Grid of `scripts/detector_campaign.sh` (hybridnav tune --grid): every
 # combination is tried on the tuning sequence (14L), the best feasible one
-# (gross <= 0.5 %, p95 below 4 km <= 1.5 px) by detection rate is kept.
+# (gross <= 0.5 %, RMS and p95 below 4 km <= 0.7 and 1.5 px) by detection
+# rate is kept.
 # Centred on the values the first campaign chose (now the built-in defaults),
 # plus how far along a line edge-point errors are correlated, which sets the
 # relative weight of short lines (a far end seen from the runway) and long ones,
-# and a lighter blur (0.4 px): seen from the runway, the grass beyond the far
-# end is a band of 1-3 px under the grey town or sky, whose far edge a wider
-# blur pulls the far end's gradient peak away from (towards the pavement).
+# and lighter blurs (0.4 px) for the detection and for the edge points'
+# profiles alone (refine_blur_sigma_px; -1: the detection's): seen from the
+# runway, the grass beyond the far end is a band of 1-3 px under the grey town
+# or sky, whose two edges, blurred together, push the far end's gradient peak
+# towards the pavement.
 max_pavement_level: [20, 30]
 blur_sigma_px: [0.4, 0.8, 1.2]
 profile_half_px: [3, 4]
 error_correlation_px: [1, 6, 15]
+refine_blur_sigma_px: [-1, 0.4]
 covariance_scale: [0.5, 1, 2, 4]

@@ -51,8 +51,10 @@ cv::Mat syntheticRunway(const std::array<Vector2d, 4>& corners /* NL, NR, FL, FR
 /// The far end seen from the runway: the runway from below the image up to its
 /// far end at row `far_v`, 40 px wide, crossing its edges at about 7 deg; right
 /// behind the far end a grey town band (as grey as asphalt to the vegetation
-/// index) up to row 195, sky above, grass beside. Drawn at 8x and averaged down.
-cv::Mat rolloutView(double far_v, std::array<Vector2d, 2>* far_corners) {
+/// index) up to row 195, sky above, grass beside; with `grass_band_px` > 0, a
+/// band of grass that high between the far end and the town (as beyond the 14L
+/// far end). Drawn at 8x and averaged down.
+cv::Mat rolloutView(double far_v, std::array<Vector2d, 2>* far_corners, double grass_band_px = 0.0) {
   constexpr int kScale = 8, kWidth = 640, kHeight = 512;
   cv::Mat big(kHeight * kScale, kWidth * kScale, CV_8UC3, cv::Scalar(60, 120, 95));  // grass
   auto big_pt = [&](double x, double y) {
@@ -64,7 +66,7 @@ cv::Mat rolloutView(double far_v, std::array<Vector2d, 2>* far_corners) {
     cv::fillConvexPoly(big, quad, colour, cv::LINE_8, 4);
   };
   band(-1.0, 195.0, cv::Scalar(210, 165, 130));   // sky
-  band(195.0, far_v, cv::Scalar(185, 194, 199));  // town
+  band(195.0, far_v - grass_band_px, cv::Scalar(185, 194, 199));  // town
   const double slope = 0.12, ul = 300.2, ur = 340.1;  // rows per pixel of the edges; far corners' u
   const double bottom = 700.0;
   const std::vector<cv::Point> runway = {big_pt(ul, far_v), big_pt(ur, far_v),
@@ -352,4 +354,39 @@ TEST_CASE("far_end_by_grey: the far end seen from the runway, a grey town behind
       CHECK((scaled.corners[k].cov_px2 - 25.0 * d.corners[k].cov_px2).norm() < 1e-9 * scaled.corners[k].cov_px2.norm());
     }
   }
+}
+
+TEST_CASE("refine_blur_sigma_px: a far end under a thin band of grass is located without the band's bias",
+          "[vision][detector]") {
+  // Blurred together, the two edges of a 2 px band of grass (pavement to grass
+  // at the far end, grass to town above) push the far end's gradient peak
+  // towards the pavement: a Gaussian model gives 0.16 px at an effective sigma
+  // of 0.95 px (blur 0.8), 0.01 px at 0.64 px (blur 0.4). Along the edges the
+  // corners move 1 / 0.12 = 8 times as far. Averaged over four sub-pixel rows.
+  double bias_wide = 0.0, bias_light = 0.0;
+  const std::vector<double> rows = {203.1, 203.35, 203.6, 203.85};
+  for (const double far_v : rows) {
+    std::array<Vector2d, 2> truth;
+    const cv::Mat image = rolloutView(far_v, &truth, 2.0);
+    vision::DetectorParams params;
+    params.blur_sigma_px = 0.8;
+    params.edge_quantisation_px = 0.125;
+    auto endRow = [&](double refine_blur) {
+      params.refine_blur_sigma_px = refine_blur;
+      const vision::Detection d = vision::RunwayDetector(params).detect(image);
+      INFO("far end at row " << far_v << ", refine_blur_sigma_px " << refine_blur << ": " << d.reason);
+      REQUIRE(d.far_line);
+      // The end line's row midway between the true corners, against the truth.
+      const Vector2d mid = 0.5 * (truth[0] + truth[1]);
+      return d.far_line->distance(mid) * (d.far_line->normal().y() < 0.0 ? 1.0 : -1.0);
+    };
+    bias_wide += endRow(-1.0) / static_cast<double>(rows.size());   // the detection's 0.8 px blur
+    bias_light += endRow(0.4) / static_cast<double>(rows.size());
+  }
+  INFO("mean error of the far end's row (px, positive: towards the pavement): blur 0.8 " << bias_wide
+                                                                                        << ", 0.4 " << bias_light);
+  // Measured: 0.25 px and 0.065 px (the rest, and a +-0.15 px dependence on
+  // the end's sub-pixel row, is the profile's gradient peak on a pixel grid).
+  CHECK(bias_wide > 0.15);
+  CHECK(std::abs(bias_light) < 0.1);
 }

@@ -80,9 +80,17 @@ class Pipeline {
   /// `luma`: the grey image of the region (vegetation channel with
   /// far_end_by_grey only, else empty), which tells the pavement from the grey things beyond a far end
   /// seen from the runway (buildings, sky) that the vegetation index cannot.
-  Pipeline(const DetectorParams& p, const cv::Mat& contrast, const cv::Mat& luma, cv::Point offset, int width,
-           int height, bool vegetation)
-      : p_(p), s_{contrast, offset}, luma_{luma, offset}, width_(width), height_(height), vegetation_(vegetation) {}
+  /// `profiles`: the contrast image that the lines' edge points are located
+  /// in (refine_blur_sigma_px; the same Mat as `contrast` when it is negative).
+  Pipeline(const DetectorParams& p, const cv::Mat& contrast, const cv::Mat& profiles, const cv::Mat& luma,
+           cv::Point offset, int width, int height, bool vegetation)
+      : p_(p),
+        s_{contrast, offset},
+        r_{profiles, offset},
+        luma_{luma, offset},
+        width_(width),
+        height_(height),
+        vegetation_(vegetation) {}
 
   /// What a line's profiles are taken of: the contrast image, or a function of the image point.
   using Profile = std::function<double(const Vector2d&)>;
@@ -111,11 +119,11 @@ class Pipeline {
     for (int i = 0; i < count; ++i) {
       const double t = count == 1 ? 0.5 * (t0 + t1) : t0 + length * i / (count - 1);
       const Vector2d c = c0 + t * d;
-      if (!s_.inside(c - h * n) || !s_.inside(c + h * n)) continue;
+      if (!r_.inside(c - h * n) || !r_.inside(c + h * n)) continue;
       ++tried;
       for (int k = 0; k < ns; ++k) {
         const Vector2d x = c + (-h + k * ds) * n;
-        prof[static_cast<std::size_t>(k)] = profile ? profile(x) : s_(x);
+        prof[static_cast<std::size_t>(k)] = profile ? profile(x) : r_(x);
       }
       int best = -1;
       double best_g = 0.0;
@@ -417,6 +425,7 @@ class Pipeline {
  private:
   const DetectorParams& p_;
   Sampler s_;
+  Sampler r_;  ///< contrast image of the edge-point profiles
   Sampler luma_;
   int width_, height_;
   bool vegetation_;
@@ -511,6 +520,10 @@ const std::vector<ParameterInfo>& parameterTable() {
       {"track_min_region_px", &P::track_min_region_px, 0, 4096, false,
        "tracking: the search region is at least this wide and high (px), so that a prediction of one corner "
        "or one side still holds both edges"},
+      {"refine_blur_sigma_px", &P::refine_blur_sigma_px, -1, 5, false,
+       "Gaussian smoothing of the contrast image in which the lines' edge points are located (px; negative: the "
+       "detection's, blur_sigma_px); a far end seen from the runway, under a thin band of grass, wants less "
+       "than the Hough stage of a distant runway"},
       {"sigma_floor_px", &P::sigma_floor_px, 0, 5, false, "lower bound of a line fit's residual sigma (px)"},
       {"far_end_by_grey", &P::far_end_by_grey, 0, 1, true,
        "vegetation channel: 1 looks for a far end the vegetation index cannot see (a grey town or the sky right "
@@ -722,9 +735,22 @@ Detection RunwayDetector::detect(const cv::Mat& image, const std::vector<CornerP
   } else {
     c8 = region.clone();
   }
+  // The edge points' profiles: the detection's contrast image, or the
+  // unblurred one smoothed (in floating point) by refine_blur_sigma_px. Seen
+  // from the runway, the grass beyond a far end is a band of 1 to 3 px, whose
+  // two edges, blurred together, pull each other's gradient peaks apart: by
+  // 0.16 px for a 2 px band at an effective sigma of 0.95 px (blur 0.8), by
+  // 0.01 px at 0.64 px (blur 0.4), when the Hough stage of a distant runway
+  // wants the wider blur.
+  cv::Mat rf;
+  if (p.refine_blur_sigma_px >= 0.0) {
+    c8.convertTo(rf, CV_32F);
+    if (p.refine_blur_sigma_px > 0.05) cv::GaussianBlur(rf, rf, cv::Size(0, 0), p.refine_blur_sigma_px);
+  }
   if (p.blur_sigma_px > 0.05) cv::GaussianBlur(c8, c8, cv::Size(0, 0), p.blur_sigma_px);
   cv::Mat cf;
   c8.convertTo(cf, CV_32F);
+  if (rf.empty()) rf = cf;
   std::vector<cv::Vec4i> lines;
   if (vegetation && p.binarize >= 0.5) {
     // Thesis 4.3 backbone, with the pavement mask (low vegetation index)
@@ -790,7 +816,7 @@ Detection RunwayDetector::detect(const cv::Mat& image, const std::vector<CornerP
   if (segs.size() > 300) segs.resize(300);  // longest first
 
   // Edge pairs.
-  const Pipeline pipeline(p, cf, lf, roi.tl(), width, height, vegetation);
+  const Pipeline pipeline(p, cf, rf, lf, roi.tl(), width, height, vegetation);
   std::vector<Hypothesis> hyps;
   const std::vector<double> polarities = vegetation ? std::vector<double>{1.0} : std::vector<double>{1.0, -1.0};
   for (double pol : polarities)

@@ -427,9 +427,10 @@ std::string tuneHelp() {
          "  --threads N        worker threads (default: every core)\n"
          "  --out DIR3         result folder (required)\n"
          "  --quiet            no progress on stderr\n"
-         "Score: a combination is feasible when its gross rate is <= 0.5 % and its p95 error below 4 km is\n"
-         "<= 1.5 px; score = detection rate of the eligible corners if feasible, detection rate - 1 if not (any\n"
-         "feasible combination beats every infeasible one). Ties: the lower RMS, then NEES per dof nearer 1.\n"
+         "Score: a combination is feasible when its gross rate is <= 0.5 % and its RMS and p95 errors below\n"
+         "4 km are <= 0.7 and 1.5 px; score = detection rate of the eligible corners if feasible, detection\n"
+         "rate - 1 if not (any feasible combination beats every infeasible one). Ties: the lower RMS, then\n"
+         "NEES per dof nearer 1.\n"
          "covariance_scale only scales the reported covariance in cold mode, so its values are applied to the\n"
          "detections of each run rather than run again (exact; it decides the NEES tie-break).\n"
          "Writes tuning.csv (one row per combination), tradeoff.png (plots/), best_params.yaml, report.md,\n"
@@ -659,7 +660,8 @@ int tuneCommand(const std::vector<std::string>& args) {
         for (auto& d : f.result.corners) d.cov_px2 *= c.cov_factor;
     c.summary = vision::summarize(frames_c);
     const ErrorStats& o = c.summary.overall;
-    c.feasible = o.gross_rate <= kRequiredGrossRate && c.summary.below_4km.p95_px <= kRequiredP95Below4km_px;
+    c.feasible = o.gross_rate <= kRequiredGrossRate && c.summary.below_4km.rms_px <= kRequiredRmsBelow4km_px &&
+                 c.summary.below_4km.p95_px <= kRequiredP95Below4km_px;
     c.score = (std::isfinite(o.detection_rate) ? o.detection_rate : 0.0) - (c.feasible ? 0.0 : 1.0);
   }
   std::size_t best = 0;
@@ -690,7 +692,7 @@ int tuneCommand(const std::vector<std::string>& args) {
   writeDetectorParams(dir.file("best_params.yaml"), chosen.params,
                       "Best detector parameters of `" + command_line +
                           "`\n(score: maximum detection rate with gross "
-                          "<= 0.5 % and p95 below 4 km <= 1.5 px; ties by RMS)");
+                          "<= 0.5 %, RMS and p95 below 4 km <= 0.7 and 1.5 px; ties by RMS)");
   const double wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
   std::ostringstream md;
   md << "# Detector tuning\n\n`" << command_line << "`\n\n"
@@ -700,7 +702,8 @@ int tuneCommand(const std::vector<std::string>& args) {
   md << "\n- " << combos.size() << " combinations, " << detectors.size() << " detector runs, " << skipped.size()
      << " invalid combinations skipped" << (skipped.empty() ? "" : " (e.g. " + skipped.front() + ")") << "; "
      << fixed(wall_s, 1) << " s\n"
-     << "- score: feasible when gross <= 0.5 % and p95 below 4 km <= 1.5 px; score = detection rate if feasible, "
+     << "- score: feasible when gross <= 0.5 %, RMS and p95 below 4 km <= 0.7 and 1.5 px; score = detection rate "
+        "if feasible, "
         "detection rate - 1 otherwise; ties by RMS, then NEES per dof nearest 1\n"
      << "- best: " << (chosen.feasible ? "feasible" : "**no feasible combination**, the best infeasible one") << "\n\n"
      << "| parameter | value |\n|---|---:|\n";
