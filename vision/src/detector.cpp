@@ -80,8 +80,9 @@ class Pipeline {
   /// `luma`: the grey image of the region (vegetation channel with
   /// far_end_by_grey only, else empty), which tells the pavement from the grey things beyond a far end
   /// seen from the runway (buildings, sky) that the vegetation index cannot.
-  /// `profiles`: the contrast image that the lines' edge points are located
-  /// in (refine_blur_sigma_px; the same Mat as `contrast` when it is negative).
+  /// `profiles`: the contrast image in which the runway's ends are walked to
+  /// and the lines' edge points located (refine_blur_sigma_px; the same Mat as
+  /// `contrast`, where the segments are found, when it is negative).
   Pipeline(const DetectorParams& p, const cv::Mat& contrast, const cv::Mat& profiles, const cv::Mat& luma,
            cv::Point offset, int width, int height, bool vegetation)
       : p_(p),
@@ -213,13 +214,14 @@ class Pipeline {
     return in / (2 * n);
   }
 
-  /// Interior and exterior contrast at row v for edges (lp, ld), (rp, rd).
+  /// Interior and exterior contrast at row v for edges (lp, ld), (rp, rd), in
+  /// the localisation image.
   bool rowSample(const Hypothesis& hy, double v, double* interior, double* exterior) const {
     double w;
-    *interior = interiorMean(s_, hy, v, &w);
+    *interior = interiorMean(r_, hy, v, &w);
     if (!(w >= 1.0)) return false;
     const double off = std::max(2.5, 0.25 * w);
-    *exterior = 0.5 * (s_({uAtRow(hy.lp, hy.ld, v) - off, v}) + s_({uAtRow(hy.rp, hy.rd, v) + off, v}));
+    *exterior = 0.5 * (r_({uAtRow(hy.lp, hy.ld, v) - off, v}) + r_({uAtRow(hy.rp, hy.rd, v) + off, v}));
     return true;
   }
 
@@ -521,9 +523,9 @@ const std::vector<ParameterInfo>& parameterTable() {
        "tracking: the search region is at least this wide and high (px), so that a prediction of one corner "
        "or one side still holds both edges"},
       {"refine_blur_sigma_px", &P::refine_blur_sigma_px, -1, 5, false,
-       "Gaussian smoothing of the contrast image in which the lines' edge points are located (px; negative: the "
-       "detection's, blur_sigma_px); a far end seen from the runway, under a thin band of grass, wants less "
-       "than the Hough stage of a distant runway"},
+       "Gaussian smoothing of the contrast image in which the runway's ends are walked to and the lines' edge "
+       "points located (px; negative: the segments', blur_sigma_px); a far end seen from the runway, under a "
+       "thin band of grass, wants less than the segments of a distant runway"},
       {"sigma_floor_px", &P::sigma_floor_px, 0, 5, false, "lower bound of a line fit's residual sigma (px)"},
       {"far_end_by_grey", &P::far_end_by_grey, 0, 1, true,
        "vegetation channel: 1 looks for a far end the vegetation index cannot see (a grey town or the sky right "
@@ -735,13 +737,14 @@ Detection RunwayDetector::detect(const cv::Mat& image, const std::vector<CornerP
   } else {
     c8 = region.clone();
   }
-  // The edge points' profiles: the detection's contrast image, or the
-  // unblurred one smoothed (in floating point) by refine_blur_sigma_px. Seen
-  // from the runway, the grass beyond a far end is a band of 1 to 3 px, whose
-  // two edges, blurred together, pull each other's gradient peaks apart: by
-  // 0.16 px for a 2 px band at an effective sigma of 0.95 px (blur 0.8), by
-  // 0.01 px at 0.64 px (blur 0.4), when the Hough stage of a distant runway
-  // wants the wider blur.
+  // Where the ends are walked to and the edge points located: the segments'
+  // contrast image, or the unblurred one smoothed (in floating point) by
+  // refine_blur_sigma_px. Seen from the runway, the grass beyond a far end is
+  // a band of 1 to 3 px, whose two edges, blurred together, push each other's
+  // gradient peaks apart (a Gaussian model of a 2 px band: 0.16 px at an
+  // effective sigma of 0.95 px, blur 0.8; 0.01 px at 0.64 px, blur 0.4), and
+  // whose contrast the walk to the far end may miss, while the segments of a
+  // distant runway want the wider blur.
   cv::Mat rf;
   if (p.refine_blur_sigma_px >= 0.0) {
     c8.convertTo(rf, CV_32F);

@@ -76,7 +76,7 @@ struct DetectorParams {
   double track_sigma_scale = 4;         ///< tracking: search region = prediction +- this many sigma ...
   double track_margin_px = 10;          ///< ... plus this margin
   double track_min_region_px = 160;     ///< tracking: smallest width and height of the search region
-  double refine_blur_sigma_px = -1;     ///< smoothing of the edge points' profiles (negative: blur_sigma_px)
+  double refine_blur_sigma_px = -1;     ///< smoothing where ends and edge points are located (negative: blur_sigma_px)
   double sigma_floor_px = 0.08;         ///< lower bound of the reported corner sigma
   double far_end_by_grey = 0;           ///< 1: a far end unseen by the vegetation index is looked for by the grey level
   double error_correlation_px = 1.0;    ///< edge points closer than this along a line share their errors
