@@ -51,8 +51,13 @@ render() {  # name, extra arguments
 }
 if [ "$assemble_only" = 0 ]; then
   # The parameters tuning does not vary: how finely the frames resolve an edge.
-  python3 -c "import sys; m = int(sys.argv[1]); print('edge_quantisation_px:', 1.0 / m if m > 1 else 1.0)" "$msaa" \
-    > "$out/base_params.yaml"
+  base=$(python3 -c "import sys; m = int(sys.argv[1]); print('edge_quantisation_px:', 1.0 / m if m > 1 else 1.0)" "$msaa")
+  # Frames and tuning are reused: a DIR made with another -m would mix them.
+  if [ -f "$out/base_params.yaml" ] && [ "$(cat "$out/base_params.yaml")" != "$base" ]; then
+    echo "detector_campaign.sh: $out was made with other frames ($(cat "$out/base_params.yaml")); accepted: the same -m, or another -o" >&2
+    exit 2
+  fi
+  echo "$base" > "$out/base_params.yaml"
   render 14R_clear
   render 14L_clear --set trajectory.runway=14L
   for v in cat1 cat2 cat3; do render "14R_$v" --from 220 --set render.visibility=$v; done

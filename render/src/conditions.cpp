@@ -45,11 +45,14 @@ std::uint8_t toByte(float value) {
   return static_cast<std::uint8_t>(std::clamp(std::lround(value), 0L, 255L));
 }
 
-/// toByte for a value known to lie in [0, 255.49]: the same rounding (half
-/// away from zero; for such a float, value + 0.5 is exact in double and
-/// truncation is then the rounding), without a library call per channel.
+/// toByte for a value expected in [0, 255] (a blend of two bytes), without a
+/// library call per channel: the same rounding, half away from zero (for such
+/// a float, value + 0.5 is exact in double and truncation is then the
+/// rounding). The clamp keeps anything else (a range or a fog colour out of
+/// their bounds, NaN) defined: NaN gives 0.
 inline std::uint8_t toByteInRange(float value) {
-  return static_cast<std::uint8_t>(static_cast<double>(value) + 0.5);
+  const float x = std::min(255.0f, std::max(0.0f, value));  // std::max(0, NaN) is 0
+  return static_cast<std::uint8_t>(static_cast<double>(x) + 0.5);
 }
 
 /// Separable Gaussian blur of one float plane, edges clamped.
@@ -129,7 +132,6 @@ void applyFog(RgbImage& image, const std::vector<float>& range_m, const Conditio
     const float d = range_m[i];
     const float t = std::isfinite(d) ? std::exp(-extinction * d) : 0.0f;
     std::uint8_t* p = image.rgb.data() + 3 * i;
-    // A convex combination of two values in [0, 255]: in range.
     for (int c = 0; c < 3; ++c) p[c] = toByteInRange(t * static_cast<float>(p[c]) + (1.0f - t) * fog[c]);
   }
 }

@@ -387,6 +387,6 @@ TEST_CASE("refine_blur_sigma_px: a far end under a thin band of grass is located
                                                                                         << ", 0.4 " << bias_light);
   // Measured: 0.25 px and 0.065 px (the rest, and a +-0.15 px dependence on
   // the end's sub-pixel row, is the profile's gradient peak on a pixel grid).
-  CHECK(bias_wide > 0.15);
+  CHECK(bias_wide > 0.15);  // the flaw refine_blur_sigma_px avoids: revise if the edge-point estimator improves
   CHECK(std::abs(bias_light) < 0.1);
 }

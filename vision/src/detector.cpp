@@ -20,7 +20,7 @@ constexpr double kPi = 3.14159265358979323846;
 
 /// Bilinear sample of a CV_32F image (clamped at the border), in the pixel-centre convention.
 struct Sampler {
-  const cv::Mat& img;
+  cv::Mat img;  // a header: shares the pixels, whatever the caller's Mat's lifetime
   cv::Point offset;  // image coordinates of img(0, 0)
   bool inside(const Vector2d& p) const {
     const double x = p.x() - offset.x, y = p.y() - offset.y;
@@ -205,6 +205,7 @@ class Pipeline {
     const double ul = uAtRow(hy.lp, hy.ld, v), ur = uAtRow(hy.rp, hy.rd, v);
     const double w = ur - ul;
     *width = w;
+    if (!(w >= 1.0)) return std::nan("");  // also a nan width (a horizontal edge)
     const int n = std::clamp(static_cast<int>(w / 6.0), 1, 5);
     double in = 0.0;
     for (int k = 0; k < n; ++k) {
@@ -215,7 +216,8 @@ class Pipeline {
   }
 
   /// Interior and exterior contrast at row v for edges (lp, ld), (rp, rd), in
-  /// the localisation image.
+  /// the localisation image (refine_blur_sigma_px): the pair test's levels,
+  /// the pavement and grass levels of a hypothesis and the walks to its ends.
   bool rowSample(const Hypothesis& hy, double v, double* interior, double* exterior) const {
     double w;
     *interior = interiorMean(r_, hy, v, &w);
@@ -343,7 +345,7 @@ class Pipeline {
         // grey level's distance from the pavement's, whichever is larger),
         // falling from beyond the end onto the pavement.
         const Profile off_pavement = [&](const Vector2d& x) {
-          return std::max(hy.polarity * (s_(x) - pave), std::abs(luma_(x) - pave_luma));
+          return std::max(hy.polarity * (r_(x) - pave), std::abs(luma_(x) - pave_luma));
         };
         hy.far_line = far_by_luma ? endLine(far_c, far_d, -1.0, &hy.fraction_far, off_pavement)
                                   : endLine(far_c, far_d, -hy.polarity, &hy.fraction_far);
@@ -523,9 +525,10 @@ const std::vector<ParameterInfo>& parameterTable() {
        "tracking: the search region is at least this wide and high (px), so that a prediction of one corner "
        "or one side still holds both edges"},
       {"refine_blur_sigma_px", &P::refine_blur_sigma_px, -1, 5, false,
-       "Gaussian smoothing of the contrast image in which the runway's ends are walked to and the lines' edge "
-       "points located (px; negative: the segments', blur_sigma_px); a far end seen from the runway, under a "
-       "thin band of grass, wants less than the segments of a distant runway"},
+       "Gaussian smoothing of the contrast image in which the runway is measured along rows (the pavement and "
+       "grass levels of an edge pair, the walks to its ends) and the lines' edge points located (px; negative: "
+       "blur_sigma_px, the segments'); a far end seen from the runway, under a thin band of grass, wants less "
+       "than the segments of a distant runway"},
       {"sigma_floor_px", &P::sigma_floor_px, 0, 5, false, "lower bound of a line fit's residual sigma (px)"},
       {"far_end_by_grey", &P::far_end_by_grey, 0, 1, true,
        "vegetation channel: 1 looks for a far end the vegetation index cannot see (a grey town or the sky right "
@@ -729,8 +732,10 @@ Detection RunwayDetector::detect(const cv::Mat& image, const std::vector<CornerP
     if (p.far_end_by_grey >= 0.5) {
       cv::Mat grey;
       cv::cvtColor(region, grey, cv::COLOR_BGR2GRAY);
-      if (p.blur_sigma_px > 0.05) cv::GaussianBlur(grey, grey, cv::Size(0, 0), p.blur_sigma_px);
+      // Blurred as the localisation image, whose pavement level it is compared with.
+      const double luma_blur = p.refine_blur_sigma_px >= 0.0 ? p.refine_blur_sigma_px : p.blur_sigma_px;
       grey.convertTo(lf, CV_32F);
+      if (luma_blur > 0.05) cv::GaussianBlur(lf, lf, cv::Size(0, 0), luma_blur);
     }
   } else if (image.channels() == 3) {
     cv::cvtColor(region, c8, cv::COLOR_BGR2GRAY);

@@ -711,7 +711,8 @@ int tuneCommand(const std::vector<std::string>& args) {
   const ErrorStats& o = chosen.summary.overall;
   const double consistent_scale = chosen.params.covariance_scale * o.nees_per_dof;
   md << "\nOn the tuning sequences: detection " << percent(o.detection_rate) << ", RMS " << fixed(o.rms_px, 3)
-     << " px, p95 " << fixed(o.p95_px, 3) << " px, p95 below 4 km " << fixed(chosen.summary.below_4km.p95_px, 3)
+     << " px, p95 " << fixed(o.p95_px, 3) << " px, RMS below 4 km " << fixed(chosen.summary.below_4km.rms_px, 3)
+     << " px, p95 below 4 km " << fixed(chosen.summary.below_4km.p95_px, 3)
      << " px, gross " << percent(o.gross_rate) << ", NEES per dof " << fixed(o.nees_per_dof, 2) << " (covariance_scale "
      << jsonNumber(consistent_scale, 3) << " would give exactly 1).\n\n";
   std::vector<std::size_t> order(combos.size());
