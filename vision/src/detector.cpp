@@ -52,6 +52,20 @@ double median(std::vector<double> x) {
 
 Vector2d rightOf(const Vector2d& dir) { return {-dir.y(), dir.x()}; }
 
+/// The blur of the image in which the runway is measured along rows and its
+/// edge points located (refine_blur_sigma_px; negative: the segments').
+double localisationBlur(const DetectorParams& p) {
+  return p.refine_blur_sigma_px >= 0.0 ? p.refine_blur_sigma_px : p.blur_sigma_px;
+}
+
+/// An 8-bit image as CV_32F, Gaussian-smoothed in floating point (sigma in px; none below 0.05).
+cv::Mat floatBlurred(const cv::Mat& image8, double sigma_px) {
+  cv::Mat f;
+  image8.convertTo(f, CV_32F);
+  if (sigma_px > 0.05) cv::GaussianBlur(f, f, cv::Size(0, 0), sigma_px);
+  return f;
+}
+
 /// Line through p along d, as u at row v (d must not be horizontal).
 double uAtRow(const Vector2d& p, const Vector2d& d, double v) { return p.x() + (v - p.y()) * d.x() / d.y(); }
 
@@ -429,7 +443,7 @@ class Pipeline {
  private:
   const DetectorParams& p_;
   Sampler s_;
-  Sampler r_;  ///< contrast image of the edge-point profiles
+  Sampler r_;  ///< localisation image: rows measured, edge points located
   Sampler luma_;
   int width_, height_;
   bool vegetation_;
@@ -733,9 +747,7 @@ Detection RunwayDetector::detect(const cv::Mat& image, const std::vector<CornerP
       cv::Mat grey;
       cv::cvtColor(region, grey, cv::COLOR_BGR2GRAY);
       // Blurred as the localisation image, whose pavement level it is compared with.
-      const double luma_blur = p.refine_blur_sigma_px >= 0.0 ? p.refine_blur_sigma_px : p.blur_sigma_px;
-      grey.convertTo(lf, CV_32F);
-      if (luma_blur > 0.05) cv::GaussianBlur(lf, lf, cv::Size(0, 0), luma_blur);
+      lf = floatBlurred(grey, localisationBlur(p));
     }
   } else if (image.channels() == 3) {
     cv::cvtColor(region, c8, cv::COLOR_BGR2GRAY);
@@ -751,10 +763,7 @@ Detection RunwayDetector::detect(const cv::Mat& image, const std::vector<CornerP
   // whose contrast the walk to the far end may miss, while the segments of a
   // distant runway want the wider blur.
   cv::Mat rf;
-  if (p.refine_blur_sigma_px >= 0.0) {
-    c8.convertTo(rf, CV_32F);
-    if (p.refine_blur_sigma_px > 0.05) cv::GaussianBlur(rf, rf, cv::Size(0, 0), p.refine_blur_sigma_px);
-  }
+  if (p.refine_blur_sigma_px >= 0.0) rf = floatBlurred(c8, p.refine_blur_sigma_px);
   if (p.blur_sigma_px > 0.05) cv::GaussianBlur(c8, c8, cv::Size(0, 0), p.blur_sigma_px);
   cv::Mat cf;
   c8.convertTo(cf, CV_32F);
