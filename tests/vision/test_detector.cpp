@@ -53,8 +53,11 @@ cv::Mat syntheticRunway(const std::array<Vector2d, 4>& corners /* NL, NR, FL, FR
 /// behind the far end a grey town band (as grey as asphalt to the vegetation
 /// index) up to row 195, sky above, grass beside; with `grass_band_px` > 0, a
 /// band of grass that high between the far end and the town (as beyond the 14L
-/// far end). Drawn at 8x and averaged down.
-cv::Mat rolloutView(double far_v, std::array<Vector2d, 2>* far_corners, double grass_band_px = 0.0) {
+/// far end); with `paint`, the far end's markings as seen from the runway:
+/// threshold bars within 0.15 px of the end, and the aiming point's two bars a
+/// row below. Drawn at 8x and averaged down.
+cv::Mat rolloutView(double far_v, std::array<Vector2d, 2>* far_corners, double grass_band_px = 0.0,
+                    bool paint = false) {
   constexpr int kScale = 8, kWidth = 640, kHeight = 512;
   cv::Mat big(kHeight * kScale, kWidth * kScale, CV_8UC3, cv::Scalar(60, 120, 95));  // grass
   auto big_pt = [&](double x, double y) {
@@ -73,6 +76,15 @@ cv::Mat rolloutView(double far_v, std::array<Vector2d, 2>* far_corners, double g
                                          big_pt(ur + (bottom - far_v) / slope, bottom),
                                          big_pt(ul - (bottom - far_v) / slope, bottom)};
   cv::fillConvexPoly(big, runway, cv::Scalar(90, 88, 88), cv::LINE_8, 4);
+  if (paint) {
+    auto rect = [&](double u0, double u1, double v0, double v1) {
+      const std::vector<cv::Point> quad = {big_pt(u0, v0), big_pt(u1, v0), big_pt(u1, v1), big_pt(u0, v1)};
+      cv::fillConvexPoly(big, quad, cv::Scalar(230, 235, 235), cv::LINE_8, 4);
+    };
+    for (double u = ul + 3.0; u + 1.6 < ur - 3.0; u += 3.2) rect(u, u + 1.6, far_v, far_v + 0.15);
+    rect(ul + 6.0, ul + 14.0, far_v + 1.2, far_v + 1.5);
+    rect(ur - 14.0, ur - 6.0, far_v + 1.2, far_v + 1.5);
+  }
   cv::Mat small;
   cv::resize(big, small, cv::Size(kWidth, kHeight), 0.0, 0.0, cv::INTER_AREA);
   *far_corners = {Vector2d(ul, far_v), Vector2d(ur, far_v)};
@@ -353,6 +365,44 @@ TEST_CASE("far_end_by_grey: the far end seen from the runway, a grey town behind
       CHECK(scaled.corners[k].uv == d.corners[k].uv);
       CHECK((scaled.corners[k].cov_px2 - 25.0 * d.corners[k].cov_px2).norm() < 1e-9 * scaled.corners[k].cov_px2.norm());
     }
+  }
+}
+
+TEST_CASE("far_end_by_grey: the far end's row from the pixels' pavement fractions, with paint and thin grass",
+          "[vision][detector]") {
+  // Seen from the runway the far end lies along the rows: its row error moves
+  // the corners along the edges 1 / 0.12 = 8 times as far. Column by column,
+  // the pixels across it are unmixed into pavement, grass and what lies
+  // beyond (the town); the threshold bars in the crossing row itself and the
+  // aiming point a row below are recognised and left out. Over twelve
+  // sub-pixel rows of the end (spread by the golden ratio: the 8x drawing
+  // itself resolves the end to 1/8 px), behind it the town directly or a band
+  // of grass.
+  for (const bool paint : {false, true})
+  for (const double band : {0.0, 1.5}) {
+    double sum = 0.0, worst = 0.0;
+    int n = 0;
+    for (int k = 1; k <= 12; ++k) {
+      const double far_v = 203.0 + std::fmod(0.6180339887 * k, 1.0);
+      std::array<Vector2d, 2> truth;
+      const cv::Mat image = rolloutView(far_v, &truth, band, paint);
+      vision::DetectorParams params;
+      params.far_end_by_grey = 1;
+      params.edge_quantisation_px = 0.125;
+      const vision::Detection d = vision::RunwayDetector(params).detect(image);
+      INFO("paint " << paint << ", grass band " << band << " px, far end at row " << far_v << ": " << d.reason);
+      REQUIRE(d.far_line);
+      const double e = d.far_line->distance(0.5 * (truth[0] + truth[1]));
+      sum += e;
+      worst = std::max(worst, std::abs(e));
+      ++n;
+    }
+    INFO("paint " << paint << ", grass band " << band << " px: far end row error mean " << sum / n << " px, largest "
+                   << worst << " px");
+    // Measured: mean -0.003 px, largest 0.076 px without paint (the 8x
+    // drawing's own 1/8 px steps); -0.025 and 0.088 px with it.
+    CHECK(std::abs(sum / n) < 0.035);
+    CHECK(worst < 0.1);
   }
 }
 

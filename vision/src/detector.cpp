@@ -52,12 +52,6 @@ double median(std::vector<double> x) {
 
 Vector2d rightOf(const Vector2d& dir) { return {-dir.y(), dir.x()}; }
 
-/// The blur of the image in which the runway is measured along rows and its
-/// edge points located (refine_blur_sigma_px; negative: the segments').
-double localisationBlur(const DetectorParams& p) {
-  return p.refine_blur_sigma_px >= 0.0 ? p.refine_blur_sigma_px : p.blur_sigma_px;
-}
-
 /// An 8-bit image as CV_32F, Gaussian-smoothed in floating point (sigma in px; none below 0.05).
 cv::Mat floatBlurred(const cv::Mat& image8, double sigma_px) {
   cv::Mat f;
@@ -91,30 +85,30 @@ struct Hypothesis {
 
 class Pipeline {
  public:
-  /// `luma`: the grey image of the region (vegetation channel with
-  /// far_end_by_grey only, else empty), which tells the pavement from the grey things beyond a far end
-  /// seen from the runway (buildings, sky) that the vegetation index cannot.
+  /// `luma`, `veg`: the unblurred grey level and vegetation index of the
+  /// region (vegetation channel with far_end_by_grey only, else empty): the
+  /// grey level tells the pavement from the grey things beyond a far end seen
+  /// from the runway (buildings, sky) that the vegetation index cannot, and
+  /// both unmix the pixels across it (farEndByArea).
   /// `profiles`: the contrast image in which the runway's ends are walked to
   /// and the lines' edge points located (refine_blur_sigma_px; the same Mat as
   /// `contrast`, where the segments are found, when it is negative).
   Pipeline(const DetectorParams& p, const cv::Mat& contrast, const cv::Mat& profiles, const cv::Mat& luma,
-           cv::Point offset, int width, int height, bool vegetation)
+           const cv::Mat& veg, cv::Point offset, int width, int height, bool vegetation)
       : p_(p),
         s_{contrast, offset},
         r_{profiles, offset},
         luma_{luma, offset},
+        veg_{veg, offset},
         width_(width),
         height_(height),
         vegetation_(vegetation) {}
-
-  /// What a line's profiles are taken of: the contrast image, or a function of the image point.
-  using Profile = std::function<double(const Vector2d&)>;
 
   /// Edge points of a line: profiles of length 2h along the normal of the
   /// coarse line (point c0, unit direction d) at along-positions [t0, t1];
   /// `sign` is the expected sign of the derivative along the normal.
   std::optional<ImageLine> refine(const Vector2d& c0, const Vector2d& d, double t0, double t1, double sign,
-                                  double* fraction, const Profile& profile = {}) const {
+                                  double* fraction) const {
     const Vector2d n(-d.y(), d.x());
     const double length = t1 - t0;
     *fraction = 0.0;
@@ -138,7 +132,7 @@ class Pipeline {
       ++tried;
       for (int k = 0; k < ns; ++k) {
         const Vector2d x = c + (-h + k * ds) * n;
-        prof[static_cast<std::size_t>(k)] = profile ? profile(x) : r_(x);
+        prof[static_cast<std::size_t>(k)] = r_(x);
       }
       int best = -1;
       double best_g = 0.0;
@@ -163,8 +157,17 @@ class Pipeline {
       pts.push_back(c + s * n);
       w.push_back(step_height);
     }
-    if (tried == 0) return std::nullopt;
     const double min_points = std::min(p_.min_line_points, std::max(3.0, length / step));
+    return fitEdgePoints(std::move(pts), std::move(w), d, length, min_points, tried, fraction);
+  }
+
+  /// The robust line through a line's edge points (found in `tried` profiles
+  /// along a line of `length` px, coarse direction d; at least `min_points`
+  /// inliers), with the variances of correlated, quantised edge points;
+  /// *fraction: the share of the profiles that gave inliers.
+  std::optional<ImageLine> fitEdgePoints(std::vector<Vector2d> pts, std::vector<double> w, const Vector2d& d,
+                                         double length, double min_points, int tried, double* fraction) const {
+    if (tried == 0) return std::nullopt;
     if (static_cast<double>(pts.size()) < min_points) return std::nullopt;
     // Robust fit: refit without the points beyond max_residual (and beyond 3 sigma).
     ImageLine line = fitLine(pts, w, p_.sigma_floor_px);
@@ -264,23 +267,197 @@ class Pipeline {
     return std::nan("");
   }
 
+  /// Mean of the luma image at rowSample's exterior points at row v (the grass beside the runway).
+  double lumaOutside(const Hypothesis& hy, double v) const {
+    const double ul = uAtRow(hy.lp, hy.ld, v), ur = uAtRow(hy.rp, hy.rd, v);
+    const double off = std::max(2.5, 0.25 * (ur - ul));
+    return 0.5 * (luma_({ul - off, v}) + luma_({ur + off, v}));
+  }
+
   /// Mean of the luma image over the interior bands of rowSample at row v.
   double lumaAtRow(const Hypothesis& hy, double v) const {
     double w;
     return interiorMean(luma_, hy, v, &w);
   }
 
+  /// Share of the interior at row v (between 10 and 90 % of the width, the
+  /// centreline's band excluded) that is off the pavement: grass (the contrast
+  /// image past tau) or a grey level more than luma_step / 2 from the
+  /// pavement's; nan where the row cannot be sampled.
+  double offPavementShare(const Hypothesis& hy, double v, double tau, double pave_luma, double luma_step) const {
+    const double ul = uAtRow(hy.lp, hy.ld, v), ur = uAtRow(hy.rp, hy.rd, v);
+    const double w = ur - ul;
+    if (!(w >= 4.0) || !r_.inside({ul, v}) || !r_.inside({ur, v})) return std::nan("");
+    const int n = std::clamp(static_cast<int>(w / 1.5), 4, 40);
+    int off = 0, count = 0;
+    for (int k = 0; k < n; ++k) {
+      const double f = 0.1 + 0.8 * (k + 0.5) / n;
+      if (std::abs(f - 0.5) < 0.06) continue;
+      const Vector2d x(ul + w * f, v);
+      ++count;
+      if (hy.polarity * (r_(x) - tau) > 0.0 || std::abs(luma_(x) - pave_luma) > 0.5 * luma_step) ++off;
+    }
+    return count > 0 ? static_cast<double>(off) / count : std::nan("");
+  }
+
+  /// The far end against a grey background (a town, the sky), or under a
+  /// thin band of grass, seen from the runway: nearly along the image rows,
+  /// where the gradient peak of a profile resolves it to a tenth of a pixel at
+  /// best, while its row error moves the corners along the edges 5 to 10
+  /// times as far. Each pixel column between the edges gives its own crossing
+  /// by the partial-area effect (cf. Trujillo-Pino et al., Image Vision
+  /// Comput. 31, 2013): a pixel of the transition mixes the pavement, the
+  /// grass and the background (read in the same column above the transition)
+  /// in proportion to the areas they cover, whatever the optics' blur;
+  /// unmixing its grey level and vegetation index (three members, two
+  /// channels and the fractions' sum) gives its pavement fraction, and the
+  /// column's pavement length in those rows is their sum. Skipped: a column
+  /// whose background is not steady or is off the pavement's grey by less
+  /// than 1.5 luma_step, whose pavement fraction does not grow monotonically
+  /// downwards (paint next to the end, as the aiming point seen from the
+  /// runway), whose transition spans more rows than the columns' median, and
+  /// the crossings beyond the cluster nearest the pavement (paint in the
+  /// transition row itself). The line is the robust fit of the crossings
+  /// (fitEdgePoints: with the quantisation of a near-horizontal edge).
+  /// `pave` and `grass`: the two members' (grey level, vegetation index).
+  std::optional<ImageLine> farEndByArea(const Vector2d& lp, const Vector2d& ld, const Vector2d& rp, const Vector2d& rd,
+                                        const Vector2d& c, const Vector2d& d, const Eigen::Vector2d& pave,
+                                        const Eigen::Vector2d& grass, double luma_step, double* fraction) const {
+    *fraction = 0.0;
+    if (!(std::abs(d.x()) > 0.9)) return std::nullopt;
+    const auto a = intersectRays(c, d, lp, ld), b = intersectRays(c, d, rp, rd);
+    if (!a || !b) return std::nullopt;
+    const double span = std::abs(b->x() - a->x());
+    const double e = std::min(p_.corner_exclusion_px, 0.2 * span);
+    const int u0 = static_cast<int>(std::ceil(std::min(a->x(), b->x()) + e));
+    const int u1 = static_cast<int>(std::floor(std::max(a->x(), b->x()) - e));
+    const int reach = 6;  // rows searched either side of the coarse line
+    std::vector<Vector2d> pts;
+    std::vector<double> w, rows, signs;
+    int tried = 0;
+    for (int u = u0; u <= u1; ++u) {
+      const double f = (u - std::min(a->x(), b->x())) / span;
+      if (std::abs(f - 0.5) < 0.06) continue;  // the centreline's paint
+      const int rc = static_cast<int>(std::lround(c.y() + (u - c.x()) * d.y() / d.x()));
+      const double x = u;
+      if (!luma_.inside({x, double(rc - reach - 1)}) || !luma_.inside({x, double(rc + reach)})) continue;
+      ++tried;
+      auto at = [&](int v) { return Eigen::Vector2d(luma_({x, double(v)}), veg_({x, double(v)})); };
+      // The background: up from the row to the first one off the pavement's
+      // grey, further up to the first steady pair of rows (above the pixels
+      // that mix it with grass or pavement), then down while it stays steady.
+      int top = rc;
+      while (top > rc - reach && std::abs(at(top).x() - pave.x()) < 1.5 * luma_step) --top;
+      const double step0 = std::abs(at(top).x() - pave.x());
+      if (step0 < 1.5 * luma_step) continue;
+      auto steady = [&](int v) { return (at(v) - at(v + 1)).norm() <= 0.05 * step0; };
+      while (top > rc - reach && !steady(top - 1)) --top;
+      if (!steady(top - 1)) continue;
+      while (top + 1 < rc + reach && steady(top)) ++top;
+      const Eigen::Vector2d bg = at(top);
+      const double step = bg.x() - pave.x();
+      if (std::abs(step) < 1.5 * luma_step) continue;
+      // Pavement fraction of a pixel: unmixed from the three members, or from
+      // the pavement and the background alone when the grass is no third
+      // member (a background as green: the grey level says it all).
+      Eigen::Matrix3d m;
+      m << bg.x(), grass.x(), pave.x(), bg.y(), grass.y(), pave.y(), 1.0, 1.0, 1.0;
+      const Eigen::FullPivLU<Eigen::Matrix3d> lu(m);
+      const bool three = lu.rcond() > 1e-3;
+      auto paveFraction = [&](const Eigen::Vector2d& px) {
+        if (three) return lu.solve(Eigen::Vector3d(px.x(), px.y(), 1.0))(2);
+        return (px.x() - bg.x()) / (pave.x() - bg.x());
+      };
+      // Down from the background to the first pavement row.
+      int bottom = top + 1;
+      double covered = 0.0, prev = 0.0;
+      bool ok = true;
+      for (; bottom < rc + reach; ++bottom) {
+        const double pf = paveFraction(at(bottom));
+        if (pf < prev - 0.05) ok = false;
+        if (pf >= 0.95) break;
+        covered += pf;
+        prev = pf;
+      }
+      if (!ok || bottom >= rc + reach || std::abs(at(rc + reach).x() - pave.x()) > 0.5 * luma_step) continue;
+      // Pavement from the bottom of the last transition row up: the crossing.
+      pts.emplace_back(x, bottom - 0.5 - covered);
+      w.push_back(std::abs(step));
+      rows.push_back(bottom - top - 1);
+      signs.push_back(step > 0.0 ? 1.0 : -1.0);
+    }
+    if (tried == 0 || pts.empty()) return std::nullopt;
+    // The image's own transition spans the fewest rows (its optics and
+    // anti-aliasing); a longer one has paint (or a shadow) next to the end.
+    auto keepIf = [&](const std::function<bool(std::size_t)>& keep) {
+      std::size_t k = 0;
+      for (std::size_t i = 0; i < pts.size(); ++i)
+        if (keep(i)) {
+          pts[k] = pts[i];
+          w[k] = w[i];
+          signs[k++] = signs[i];
+        }
+      pts.resize(k);
+      w.resize(k);
+      signs.resize(k);
+    };
+    const double typical = median(rows);
+    keepIf([&](std::size_t i) { return rows[i] <= typical; });
+    // Paint in a transition row itself (the threshold bars, a fraction of a
+    // pixel from the end when seen from the runway) reads as background (or
+    // beyond it) to the grey level: it only ever moves a crossing into the
+    // pavement, shortening the runway, when the background is the brighter
+    // (and out of it when the darker: `away` counts both as positive). The
+    // crossings kept: the window of kCluster px that lengthens the runway
+    // most among those holding at least half as many as the densest one
+    // (the columns clear of paint agree to a few hundredths of a pixel; a
+    // bar's edge leaves a partial, scattered shift).
+    if (pts.size() >= 4) {
+      constexpr double kCluster = 0.1;
+      const ImageLine rough = fitLine(pts, w);
+      std::vector<double> away(pts.size());
+      for (std::size_t i = 0; i < pts.size(); ++i)
+        away[i] = signs[i] * (pts[i].y() - rough.centroid.y() -
+                              (pts[i].x() - rough.centroid.x()) * rough.direction.y() / rough.direction.x());
+      std::vector<double> sorted = away;
+      std::sort(sorted.begin(), sorted.end());
+      // Points in the window [sorted[i], sorted[i] + kCluster].
+      std::vector<std::size_t> count(sorted.size());
+      std::size_t densest = 0;
+      for (std::size_t i = 0, j = 0; i < sorted.size(); ++i) {
+        while (j < sorted.size() && sorted[j] <= sorted[i] + kCluster) ++j;
+        count[i] = j - i;
+        densest = std::max(densest, count[i]);
+      }
+      double lo = sorted[0];
+      for (std::size_t i = 0; i < sorted.size(); ++i)
+        if (2 * count[i] >= densest) {
+          lo = sorted[i];
+          break;
+        }
+      keepIf([&](std::size_t i) { return away[i] >= lo - 1e-9 && away[i] <= lo + kCluster; });
+    }
+    // Three crossings suffice: each is a column's exact pavement length.
+    auto line = fitEdgePoints(std::move(pts), std::move(w), d, span - 2.0 * e, 3.0, tried, fraction);
+    // Its points must spread across the runway, not bunch at one side.
+    if (line && std::abs(line->centroid.x() - 0.5 * (a->x() + b->x())) > 0.2 * span) line.reset();
+    return line;
+  }
+
   /// Finds the near threshold and the far end of a hypothesis along its rows,
   /// then refines the four lines. Returns false when no end was found.
   bool complete(Hypothesis& hy) const {
     // Pavement level between the supporting segments' rows.
-    std::vector<double> ins, exs, lumas;
+    std::vector<double> ins, exs, lumas, lumas_out;
     for (double v = hy.v_lo; v <= hy.v_hi; v += std::max(1.0, (hy.v_hi - hy.v_lo) / 20.0)) {
       double in, ex;
       if (rowSample(hy, v, &in, &ex)) {
         ins.push_back(in);
         exs.push_back(ex);
-        if (grey_far_end()) lumas.push_back(lumaAtRow(hy, v));
+        if (grey_far_end()) {
+          lumas.push_back(lumaAtRow(hy, v));
+          lumas_out.push_back(lumaOutside(hy, v));
+        }
       }
     }
     if (ins.size() < 2) return false;
@@ -290,22 +467,18 @@ class Pipeline {
     const double tau = 0.5 * (pave + grass);
     // Beyond the pavement: the contrast image past its midpoint between
     // pavement and grass. With far_end_by_grey, when that finds no far end,
-    // the vegetation channel also takes a grey level far from the pavement's:
-    // a town or the sky right behind the far end, on the horizon when seen
-    // from the runway, is as grey as asphalt to the vegetation index. (Only
-    // then: to the grey level, the far end's paint would also end the
-    // pavement, a few tenths of a pixel early when seen from the approach.)
+    // the vegetation channel also takes a grey level far from the pavement's
+    // (offPavementShare): a town or the sky right behind the far end, on the
+    // horizon when seen from the runway, is as grey as asphalt to the
+    // vegetation index. (Only then: to the grey level, the far end's paint
+    // would also end the pavement, a few tenths of a pixel early when seen
+    // from the approach.)
     const double pave_luma = grey_far_end() ? median(lumas) : 0.0;
+    const double grass_luma = grey_far_end() ? median(lumas_out) : 0.0;
     const double luma_step = 3.0 * p_.min_contrast;
     auto beyondNear = [&](double v) {
       double in, ex;
       return rowSample(hy, v, &in, &ex) ? hy.polarity * (in - tau) : std::nan("");
-    };
-    auto beyondFar = [&](double v) {
-      const double b = beyondNear(v);
-      if (!grey_far_end() || std::isnan(b)) return b;
-      // Both in contrast units: the midpoint crossing, or the grey level luma_step / 2 off the pavement.
-      return std::max(b, std::abs(lumaAtRow(hy, v) - pave_luma) - 0.5 * luma_step);
     };
     // Walk down from the segments to the near threshold and up to the far end.
     const double v_mid = 0.5 * (hy.v_lo + hy.v_hi);
@@ -314,14 +487,20 @@ class Pipeline {
     const double near_v = walk(v_mid, 0.5, v_bottom, beyondNear);
     double far_v = walk(v_mid, -0.5, v_top, beyondNear);
     const bool far_by_luma = grey_far_end() && std::isnan(far_v);
-    if (far_by_luma) {
-      // Down from where the runway is 2 px wide to where the pavement starts:
-      // walking up instead would stop at the first painted marking.
-      const double widening = std::abs(hy.rd.x() / hy.rd.y() - hy.ld.x() / hy.ld.y());  // px of width per row
-      const double v_start = hy.vp.y() + 2.0 / std::max(widening, 1e-6);
-      if (v_start < v_mid) far_v = walk(v_start, 0.5, v_mid, [&](double v) { return -beyondFar(v); });
-    }
-    if (std::isnan(near_v) && std::isnan(far_v)) return false;
+    // Up from the segments to the first row where most of the interior is
+    // off the pavement (grass by the vegetation index, or a grey level far
+    // from the pavement's: a town, the sky). The share, not the mean: the
+    // paint near a far end (aiming point, threshold bars) covers at most
+    // about half a row, and the first patch of it does not end the runway.
+    // Along the coarse edges first; they may meet below the far end (a
+    // distant end's segments, blurred, lean), and the walk is then retried
+    // along the edges refined (the first pass below).
+    auto walkToGreyEnd = [&](const Hypothesis& h) {
+      const double top = std::max(static_cast<double>(s_.offset.y), h.vp.y() + 0.5);
+      return walk(v_mid, -0.5, top, [&](double v) { return offPavementShare(h, v, tau, pave_luma, luma_step) - 0.7; });
+    };
+    if (far_by_luma) far_v = walkToGreyEnd(hy);
+    if (std::isnan(near_v) && std::isnan(far_v) && !far_by_luma) return false;
     hy.contrast = std::abs(grass - pave);
 
     // Coarse end lines: rows; then alternate end and edge refinements.
@@ -332,16 +511,24 @@ class Pipeline {
     for (int pass = 0; pass < 2; ++pass) {
       const Vector2d lp = hy.left ? hy.left->centroid : hy.lp, ld = hy.left ? hy.left->direction : hy.ld;
       const Vector2d rp = hy.right ? hy.right->centroid : hy.rp, rd = hy.right ? hy.right->direction : hy.rd;
+      if (far_by_luma && std::isnan(far_v) && hy.left && hy.right) {
+        Hypothesis refined = hy;
+        refined.lp = lp, refined.ld = ld, refined.rp = rp, refined.rd = rd;
+        if (const auto vp = intersectRays(lp, ld, rp, rd)) {
+          refined.vp = *vp;
+          far_v = walkToGreyEnd(refined);
+          if (!std::isnan(far_v)) far_c = {0.5 * (uAtRow(lp, ld, far_v) + uAtRow(rp, rd, far_v)), far_v};
+        }
+      }
       // End lines between the edges. Along +d (to the right); normal (-d.y, d.x)
       // points down for d = (1, 0): near: pavement (up) to grass (down): derivative
       // sign = polarity; far: the opposite.
-      auto endLine = [&](const Vector2d& c, const Vector2d& d, double sign, double* fraction,
-                         const Profile& profile = {}) {
+      auto endLine = [&](const Vector2d& c, const Vector2d& d, double sign, double* fraction) {
         const auto a = intersectRays(c, d, lp, ld), b = intersectRays(c, d, rp, rd);
         if (!a || !b) return std::optional<ImageLine>();
         const double ta = d.dot(*a - c), tb = d.dot(*b - c);
         const double e = std::min(ex, 0.2 * std::abs(tb - ta));
-        auto line = refine(c, d, std::min(ta, tb) + e, std::max(ta, tb) - e, sign, fraction, profile);
+        auto line = refine(c, d, std::min(ta, tb) + e, std::max(ta, tb) - e, sign, fraction);
         // Its points must spread across the runway, not bunch at one side.
         if (line && std::abs(d.dot(line->centroid - c) - 0.5 * (ta + tb)) > 0.2 * std::abs(tb - ta)) line.reset();
         return line;
@@ -354,15 +541,14 @@ class Pipeline {
         }
       }
       if (!std::isnan(far_v)) {
-        // The far end's profiles: how far from pavement a point is, in
-        // contrast units (the vegetation index above the pavement's, or the
-        // grey level's distance from the pavement's, whichever is larger),
-        // falling from beyond the end onto the pavement.
-        const Profile off_pavement = [&](const Vector2d& x) {
-          return std::max(hy.polarity * (r_(x) - pave), std::abs(luma_(x) - pave_luma));
-        };
-        hy.far_line = far_by_luma ? endLine(far_c, far_d, -1.0, &hy.fraction_far, off_pavement)
-                                  : endLine(far_c, far_d, -hy.polarity, &hy.fraction_far);
+        // With the grey level, the partial-area far end first (the runway's
+        // end against a town or the sky, and under a thin band of grass seen
+        // from the runway); else the vegetation index's profiles.
+        hy.far_line.reset();
+        if (grey_far_end())
+          hy.far_line = farEndByArea(lp, ld, rp, rd, far_c, far_d, {pave_luma, pave}, {grass_luma, grass}, luma_step,
+                                     &hy.fraction_far);
+        if (!hy.far_line && !far_by_luma) hy.far_line = endLine(far_c, far_d, -hy.polarity, &hy.fraction_far);
         if (hy.far_line) {
           far_c = hy.far_line->centroid;
           far_d = hy.far_line->direction;
@@ -444,7 +630,8 @@ class Pipeline {
   const DetectorParams& p_;
   Sampler s_;
   Sampler r_;  ///< localisation image: rows measured, edge points located
-  Sampler luma_;
+  Sampler luma_;  ///< unblurred grey level (far_end_by_grey)
+  Sampler veg_;   ///< unblurred vegetation index (far_end_by_grey)
   int width_, height_;
   bool vegetation_;
   /// far_end_by_grey on the vegetation channel (the luma image is then given).
@@ -545,9 +732,10 @@ const std::vector<ParameterInfo>& parameterTable() {
        "than the segments of a distant runway"},
       {"sigma_floor_px", &P::sigma_floor_px, 0, 5, false, "lower bound of a line fit's residual sigma (px)"},
       {"far_end_by_grey", &P::far_end_by_grey, 0, 1, true,
-       "vegetation channel: 1 looks for a far end the vegetation index cannot see (a grey town or the sky right "
-       "behind it, as from the runway) by the grey level, walking down from the vanishing point to the first "
-       "pavement row; off by default: a road or a taxiway beyond the end, or fog, fools it (see README)"},
+       "vegetation channel: 1 also reads the grey level, to find a far end the vegetation index cannot see (a "
+       "grey town or the sky right behind it, as from the runway: up from the edges to the first row mostly off "
+       "the pavement) and to locate a far end seen from the runway, against a town, the sky or a thin band of "
+       "grass, column by column from the pixels' pavement fractions (partial-area effect)"},
       {"error_correlation_px", &P::error_correlation_px, 1, 1000, false,
        "edge points of a line closer than this (px) along it share their errors (blur, the texture beside the "
        "edge, what lies beyond it): a line spanning L px counts 1 + L / this independent points"},
@@ -746,8 +934,9 @@ Detection RunwayDetector::detect(const cv::Mat& image, const std::vector<CornerP
     if (p.far_end_by_grey >= 0.5) {
       cv::Mat grey;
       cv::cvtColor(region, grey, cv::COLOR_BGR2GRAY);
-      // Blurred as the localisation image, whose pavement level it is compared with.
-      lf = floatBlurred(grey, localisationBlur(p));
+      // Unblurred: the far end's partial-area crossings (farEndByArea) need
+      // no blur, which would spread each column's transition over more rows.
+      lf = floatBlurred(grey, 0.0);
     }
   } else if (image.channels() == 3) {
     cv::cvtColor(region, c8, cv::COLOR_BGR2GRAY);
@@ -762,8 +951,9 @@ Detection RunwayDetector::detect(const cv::Mat& image, const std::vector<CornerP
   // effective sigma of 0.95 px, blur 0.8; 0.01 px at 0.64 px, blur 0.4), and
   // whose contrast the walk to the far end may miss, while the segments of a
   // distant runway want the wider blur.
-  cv::Mat rf;
+  cv::Mat rf, vf;
   if (p.refine_blur_sigma_px >= 0.0) rf = floatBlurred(c8, p.refine_blur_sigma_px);
+  if (!lf.empty()) vf = floatBlurred(c8, 0.0);  // the vegetation index, unblurred as lf
   if (p.blur_sigma_px > 0.05) cv::GaussianBlur(c8, c8, cv::Size(0, 0), p.blur_sigma_px);
   cv::Mat cf;
   c8.convertTo(cf, CV_32F);
@@ -833,7 +1023,7 @@ Detection RunwayDetector::detect(const cv::Mat& image, const std::vector<CornerP
   if (segs.size() > 300) segs.resize(300);  // longest first
 
   // Edge pairs.
-  const Pipeline pipeline(p, cf, rf, lf, roi.tl(), width, height, vegetation);
+  const Pipeline pipeline(p, cf, rf, lf, vf, roi.tl(), width, height, vegetation);
   std::vector<Hypothesis> hyps;
   const std::vector<double> polarities = vegetation ? std::vector<double>{1.0} : std::vector<double>{1.0, -1.0};
   for (double pol : polarities)

@@ -78,7 +78,7 @@ struct DetectorParams {
   double track_min_region_px = 160;     ///< tracking: smallest width and height of the search region
   double refine_blur_sigma_px = -1;     ///< smoothing where ends and edge points are located (negative: blur_sigma_px)
   double sigma_floor_px = 0.08;         ///< lower bound of the reported corner sigma
-  double far_end_by_grey = 0;           ///< 1: a far end unseen by the vegetation index is looked for by the grey level
+  double far_end_by_grey = 0;           ///< 1: the grey level too finds and locates a far end seen from the runway
   double error_correlation_px = 1.0;    ///< edge points closer than this along a line share their errors
   double edge_quantisation_px = 1.0;    ///< step in which the pixel grid resolves an edge along a row (1: no anti-aliasing)
   double covariance_scale = 1.0;        ///< factor on the fitted covariance (consistency tuning)
