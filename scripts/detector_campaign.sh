@@ -12,8 +12,10 @@
 # frames per second (sequences and tuning are done once and reused), EVERY = 1
 # (tuning uses every 14L frame; N: one in N), MSAA = 4 samples per pixel: the frames
 # integrate over the pixel as a camera does, and the detector is told the
-# step in which they resolve an edge (edge_quantisation_px = 1 / MSAA; -m 0:
-# point-sampled frames, 1). -a only assembles DIR/report.md from what is in
+# step in which they resolve an edge (edge_quantisation_px = 1 / MSAA) and
+# reads the far end's and the edges' pixel areas (far_end_by_grey and
+# area_edges 1); -m 0: point-sampled frames (1, and both 0, the built-in
+# defaults). -a only assembles DIR/report.md from what is in
 # DIR. The fog sequences start at t = 220 s (8.5 km from the threshold), since
 # fog hides the runway beyond. About 10 min on 2 cores.
 # Needs bash and python3 (standard library only).
@@ -51,7 +53,11 @@ render() {  # name, extra arguments
 }
 if [ "$assemble_only" = 0 ]; then
   # The parameters tuning does not vary: how finely the frames resolve an edge.
-  base=$(python3 -c "import sys; m = int(sys.argv[1]); print('edge_quantisation_px:', 1.0 / m if m > 1 else 1.0)" "$msaa")
+  # Anti-aliased frames hold each edge's position in its pixels' areas: the
+  # partial-area far end (far_end_by_grey) and edges (area_edges) read them;
+  # point-sampled frames do not.
+  base=$(python3 -c "import sys; m = int(sys.argv[1]); print('edge_quantisation_px:', 1.0 / m if m > 1 else 1.0)
+if m > 1: print('far_end_by_grey: 1'); print('area_edges: 1')" "$msaa")
   # Frames and tuning are reused: a DIR made with another -m would mix them.
   if [ -f "$out/base_params.yaml" ] && [ "$(cat "$out/base_params.yaml")" != "$base" ]; then
     echo "detector_campaign.sh: $out was made with other frames ($(cat "$out/base_params.yaml")); accepted: the same -m, or another -o" >&2

@@ -91,6 +91,15 @@ cv::Mat rolloutView(double far_v, std::array<Vector2d, 2>* far_corners, double g
   return small;
 }
 
+/// Twelve rows of a far end across the pixel (203 + the fractional parts of
+/// k times the golden ratio): the 8x drawings resolve it to 1/8 px, which
+/// rows a multiple of 1/8 apart would alias.
+std::vector<double> subPixelRows() {
+  std::vector<double> rows;
+  for (int k = 1; k <= 12; ++k) rows.push_back(203.0 + std::fmod(0.6180339887 * k, 1.0));
+  return rows;
+}
+
 }  // namespace
 
 TEST_CASE("fitLine recovers a line and its variances match the scatter", "[vision][geometry]") {
@@ -375,15 +384,12 @@ TEST_CASE("far_end_by_grey: the far end's row from the pixels' pavement fraction
   // the pixels across it are unmixed into pavement, grass and what lies
   // beyond (the town); the threshold bars in the crossing row itself and the
   // aiming point a row below are recognised and left out. Over twelve
-  // sub-pixel rows of the end (spread by the golden ratio: the 8x drawing
-  // itself resolves the end to 1/8 px), behind it the town directly or a band
-  // of grass.
+  // sub-pixel rows of the end, behind it the town directly or a band of grass.
   for (const bool paint : {false, true})
   for (const double band : {0.0, 1.5}) {
     double sum = 0.0, worst = 0.0;
     int n = 0;
-    for (int k = 1; k <= 12; ++k) {
-      const double far_v = 203.0 + std::fmod(0.6180339887 * k, 1.0);
+    for (const double far_v : subPixelRows()) {
       std::array<Vector2d, 2> truth;
       const cv::Mat image = rolloutView(far_v, &truth, band, paint);
       vision::DetectorParams params;
@@ -403,6 +409,47 @@ TEST_CASE("far_end_by_grey: the far end's row from the pixels' pavement fraction
     // drawing's own 1/8 px steps); -0.025 and 0.088 px with it.
     CHECK(std::abs(sum / n) < 0.035);
     CHECK(worst < 0.1);
+  }
+}
+
+TEST_CASE("area_edges: the edges from the pixels' grass fractions, unbiased where the far end meets them",
+          "[vision][detector]") {
+  // An anti-aliased image holds each edge's position in its pixels' areas:
+  // read as grass fractions between the pavement's and the grass's levels
+  // (8x supersampled here, as 4x MSAA frames), column by column for these
+  // edges 7 deg off the rows. Their distance to the true far corners, which
+  // the far end moves 8 times as far along it, over twelve sub-pixel rows.
+  for (const double area : {0.0, 1.0}) {
+    double inward = 0.0, worst = 0.0;
+    int n = 0;
+    for (const double far_v : subPixelRows()) {
+      std::array<Vector2d, 2> truth;
+      const cv::Mat image = rolloutView(far_v, &truth, 0.0, true);
+      vision::DetectorParams params;
+      params.far_end_by_grey = 1;
+      params.area_edges = area;
+      params.edge_quantisation_px = 0.125;
+      const vision::Detection d = vision::RunwayDetector(params).detect(image);
+      INFO("area_edges " << area << ", far end at row " << far_v << ": " << d.reason);
+      REQUIRE(d.left);
+      REQUIRE(d.right);
+      // Positive: the fitted edge inside the runway at the true corner.
+      for (const double e : {-d.left->distance(truth[0]), d.right->distance(truth[1])}) {
+        inward += e;
+        worst = std::max(worst, std::abs(e));
+        ++n;
+      }
+    }
+    INFO("area_edges " << area << ": edges inside the true far corners by " << inward / n << " px on average, at most "
+                       << worst << " px");
+    // Measured: gradient peaks -0.009 px on average, at most 0.034 px; areas
+    // -0.019 and 0.037 px. (With a painted edge line 0.1 px wide whose
+    // vegetation index is 10 % of the grass's, as the rendered ones seen from
+    // the runway, a separate experiment gave 0.061 / 0.040 px inwards for the
+    // left / right edge with gradient peaks and 0.043 / 0.025 px with areas;
+    // 14R's roll-out frames: 0.085 / 0.054 and 0.056 / 0.049 px.)
+    CHECK(std::abs(inward / n) < 0.03);
+    CHECK(worst < 0.08);
   }
 }
 

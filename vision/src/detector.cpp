@@ -267,6 +267,87 @@ class Pipeline {
     return std::nan("");
   }
 
+  /// A runway edge (point p, upward direction d, along-range [t0, t1]) from
+  /// the partial-area effect in the unblurred vegetation index, as the far
+  /// end (farEndByArea): on each pixel column (an edge within 45 deg of the
+  /// rows) or row (else) across it, the pixels between the last steady
+  /// pavement pixel and the first steady grass pixel are read as grass
+  /// fractions between those two levels, and the edge lies that much grass
+  /// from the pavement's side. Gradient peaks put the edges of a distant
+  /// runway 0.05 to 0.09 px inside the pavement (measured at 14R's far
+  /// corners, MSAA 4), which moves a far corner seen from the runway along
+  /// the far end 5 to 10 times as far. A scan line with no steady grass (the
+  /// thin band between an edge and the town near a far corner), a transition
+  /// wider than the scan lines' median or not monotonic gives no point.
+  /// `sign`: the derivative sign of the vegetation index along the normal (-d.y, d.x).
+  std::optional<ImageLine> edgeByArea(const Vector2d& p, const Vector2d& d, double t0, double t1, double sign,
+                                      double tau, double* fraction) const {
+    *fraction = 0.0;
+    if (!(t1 - t0 >= 2.0)) return std::nullopt;
+    const bool columns = std::abs(d.x()) >= std::abs(d.y());  // scan lines along the image's columns
+    const Vector2d e = columns ? Vector2d(0.0, 1.0) : Vector2d(1.0, 0.0);
+    const Vector2d n(-d.y(), d.x());
+    const int gdir = sign * n.dot(e) > 0.0 ? 1 : -1;  // along +e the index rises towards the grass when +1
+    const Vector2d a = p + t0 * d, b = p + t1 * d;
+    const double s0 = columns ? std::min(a.x(), b.x()) : std::min(a.y(), b.y());
+    const double s1 = columns ? std::max(a.x(), b.x()) : std::max(a.y(), b.y());
+    const int reach = std::max(3, static_cast<int>(std::ceil(p_.profile_half_px)));
+    std::vector<Vector2d> pts;
+    std::vector<double> w, rows;
+    int tried = 0;
+    for (int s = static_cast<int>(std::ceil(s0)); s <= static_cast<int>(std::floor(s1)); ++s) {
+      // The line's crossing of this scan line.
+      const double c0 = columns ? p.y() + (s - p.x()) * d.y() / d.x() : p.x() + (s - p.y()) * d.x() / d.y();
+      const int kc = static_cast<int>(std::lround(c0));
+      auto at = [&](int k) { return columns ? veg_({double(s), double(k)}) : veg_({double(k), double(s)}); };
+      auto pointAt = [&](double k) { return columns ? Vector2d(s, k) : Vector2d(k, s); };
+      if (!veg_.inside(pointAt(kc - reach - 1)) || !veg_.inside(pointAt(kc + reach + 1))) continue;
+      ++tried;
+      // Levels: walking out from the crossing, the first pixel on each side
+      // as the next one further out (within a tenth of the step).
+      const double step_est = std::abs(at(kc + gdir * reach) - at(kc - gdir * reach));
+      if (step_est < p_.min_contrast) continue;
+      const double tol = 0.1 * step_est;
+      auto steadyPair = [&](int k, int dir) { return std::abs(at(k) - at(k + dir)) <= tol; };
+      // Pavement below tau, grass above it: a painted edge line's plateau
+      // (the vegetation index of paint is near the asphalt's) is pavement.
+      auto pavement = [&](int k) { return at(k) < tau && steadyPair(k, -gdir); };
+      auto grassy = [&](int k) { return at(k) > tau && steadyPair(k, gdir); };
+      int kp = kc, kg = kc;
+      while (std::abs(kp - kc) < reach && !pavement(kp)) kp -= gdir;
+      while (std::abs(kg - kc) < reach && !grassy(kg)) kg += gdir;
+      if (kp == kg || !pavement(kp) || !grassy(kg) || (kg - kp) * gdir < 0) continue;
+      const double P = at(kp), G = at(kg);
+      if (!(G - P >= p_.min_contrast)) continue;
+      double grass = 0.0, prev = 0.0;
+      bool ok = true;
+      for (int k = kp + gdir; k != kg; k += gdir) {
+        const double f = (at(k) - P) / (G - P);
+        if (f < prev - 0.05) ok = false;
+        prev = f;
+        grass += f;
+      }
+      if (!ok) continue;
+      // The grass fractions' sum from the grass pixel's boundary towards the pavement.
+      const double edge = kg - 0.5 * gdir - gdir * grass;
+      pts.push_back(pointAt(edge));
+      w.push_back(G - P);
+      rows.push_back(std::abs(kg - kp) - 1);
+    }
+    if (tried == 0 || pts.size() < 3) return std::nullopt;
+    const double typical = median(rows);
+    std::size_t k = 0;
+    for (std::size_t i = 0; i < pts.size(); ++i)
+      if (rows[i] <= typical) {
+        pts[k] = pts[i];
+        w[k++] = w[i];
+      }
+    pts.resize(k);
+    w.resize(k);
+    const double min_points = std::min(p_.min_line_points, std::max(3.0, (t1 - t0) / 1.0));
+    return fitEdgePoints(std::move(pts), std::move(w), d, t1 - t0, min_points, tried, fraction);
+  }
+
   /// Mean of the luma image at rowSample's exterior points at row v (the grass beside the runway).
   double lumaOutside(const Hypothesis& hy, double v) const {
     const double ul = uAtRow(hy.lp, hy.ld, v), ur = uAtRow(hy.rp, hy.rd, v);
@@ -387,6 +468,10 @@ class Pipeline {
       signs.push_back(step > 0.0 ? 1.0 : -1.0);
     }
     if (tried == 0 || pts.empty()) return std::nullopt;
+    // The support (the corners' confidence) counts the columns that gave a
+    // crossing: those left out below have paint next to the end, no failure
+    // of its evidence.
+    const int crossings = static_cast<int>(pts.size());
     // The image's own transition spans the fewest rows (its optics and
     // anti-aliasing); a longer one has paint (or a shadow) next to the end.
     auto keepIf = [&](const std::function<bool(std::size_t)>& keep) {
@@ -438,7 +523,7 @@ class Pipeline {
       keepIf([&](std::size_t i) { return away[i] >= lo - 1e-9 && away[i] <= lo + kCluster; });
     }
     // Three crossings suffice: each is a column's exact pavement length.
-    auto line = fitEdgePoints(std::move(pts), std::move(w), d, span - 2.0 * e, 3.0, tried, fraction);
+    auto line = fitEdgePoints(std::move(pts), std::move(w), d, span - 2.0 * e, 3.0, crossings, fraction);
     // Its points must spread across the runway, not bunch at one side.
     if (line && std::abs(line->centroid.x() - 0.5 * (a->x() + b->x())) > 0.2 * span) line.reset();
     return line;
@@ -592,6 +677,8 @@ class Pipeline {
           a = std::max(a, ta);
           b = std::min(b, tb);
         }
+        if (vegetation_ && p_.area_edges >= 0.5)
+          if (auto line = edgeByArea(p, d, a, b, sign, tau, fraction)) return line;
         return refine(p, d, a, b, sign, fraction);
       };
       hy.left = edgeLine(lp, ld, -hy.polarity, &hy.fraction_left);
@@ -600,8 +687,12 @@ class Pipeline {
     }
     // An end line crosses the runway: it must be near the perpendicular of
     // the edges' bisector (a fit that slid onto an edge's points is not).
+    // And lean at most half as far as the edges do: seen from the runway the
+    // edges themselves lie within 5 to 10 deg of that perpendicular.
     const Vector2d bis = (hy.left->direction + hy.right->direction).normalized();
-    const double max_lean = std::sin(p_.max_end_lean_deg * kPi / 180.0);
+    const double edge_lean = std::min(std::asin(std::min(1.0, std::abs(hy.left->direction.dot(bis)))),
+                                      std::asin(std::min(1.0, std::abs(hy.right->direction.dot(bis)))));
+    const double max_lean = std::sin(std::min(p_.max_end_lean_deg * kPi / 180.0, 0.5 * edge_lean));
     if (hy.near_line && std::abs(hy.near_line->direction.dot(bis)) > max_lean) hy.near_line.reset();
     if (hy.far_line && std::abs(hy.far_line->direction.dot(bis)) > max_lean) hy.far_line.reset();
     if (!hy.near_line && !hy.far_line) return false;
@@ -736,6 +827,10 @@ const std::vector<ParameterInfo>& parameterTable() {
        "grey town or the sky right behind it, as from the runway: up from the edges to the first row mostly off "
        "the pavement) and to locate a far end seen from the runway, against a town, the sky or a thin band of "
        "grass, column by column from the pixels' pavement fractions (partial-area effect)"},
+      {"area_edges", &P::area_edges, 0, 1, true,
+       "vegetation channel: 1 locates the runway's edges column by column (row by row when steep) from the "
+       "unblurred pixels' grass fractions between the pavement's and the grass's levels (partial-area effect), "
+       "falling back on the gradient peaks of profiles (0) where too few scan lines cross a steady edge"},
       {"error_correlation_px", &P::error_correlation_px, 1, 1000, false,
        "edge points of a line closer than this (px) along it share their errors (blur, the texture beside the "
        "edge, what lies beyond it): a line spanning L px counts 1 + L / this independent points"},
@@ -953,7 +1048,7 @@ Detection RunwayDetector::detect(const cv::Mat& image, const std::vector<CornerP
   // distant runway want the wider blur.
   cv::Mat rf, vf;
   if (p.refine_blur_sigma_px >= 0.0) rf = floatBlurred(c8, p.refine_blur_sigma_px);
-  if (!lf.empty()) vf = floatBlurred(c8, 0.0);  // the vegetation index, unblurred as lf
+  if (vegetation) vf = floatBlurred(c8, 0.0);  // the vegetation index, unblurred
   if (p.blur_sigma_px > 0.05) cv::GaussianBlur(c8, c8, cv::Size(0, 0), p.blur_sigma_px);
   cv::Mat cf;
   c8.convertTo(cf, CV_32F);

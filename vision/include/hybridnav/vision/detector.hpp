@@ -79,6 +79,7 @@ struct DetectorParams {
   double refine_blur_sigma_px = -1;     ///< smoothing where ends and edge points are located (negative: blur_sigma_px)
   double sigma_floor_px = 0.08;         ///< lower bound of the reported corner sigma
   double far_end_by_grey = 0;           ///< 1: the grey level too finds and locates a far end seen from the runway
+  double area_edges = 0;                ///< 1: runway edges located by the partial-area effect (vegetation channel)
   double error_correlation_px = 1.0;    ///< edge points closer than this along a line share their errors
   double edge_quantisation_px = 1.0;    ///< step in which the pixel grid resolves an edge along a row (1: no anti-aliasing)
   double covariance_scale = 1.0;        ///< factor on the fitted covariance (consistency tuning)
