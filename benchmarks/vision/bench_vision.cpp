@@ -2,7 +2,9 @@
 // cold start on the whole image and tracking from predicted corners, on the
 // stored rendered LFBO frames of tests/data/lfbo_frames (4.4 km, 2.3 km and
 // 750 m from the threshold). Targets (issue 5): cold >= 15 frames/s,
-// tracking >= 50 frames/s. Run: build/bin/bench_vision
+// tracking >= 50 frames/s. The *Area benchmarks add what the MSAA campaign's
+// base parameters switch on for anti-aliased frames (far_end_by_grey and
+// area_edges, with refine_blur_sigma_px 0.4 as tuned). Run: build/bin/bench_vision
 #include <benchmark/benchmark.h>
 
 #include <opencv2/core.hpp>
@@ -40,9 +42,15 @@ std::vector<vision::CornerPrior> priors(std::size_t i) {
   return out;
 }
 
-void run(benchmark::State& state, bool tracking) {
+void run(benchmark::State& state, bool tracking, bool area = false) {
   const std::size_t i = static_cast<std::size_t>(state.range(0));
-  const vision::RunwayDetector detector;
+  vision::DetectorParams params;
+  if (area) {
+    params.far_end_by_grey = 1;
+    params.area_edges = 1;
+    params.refine_blur_sigma_px = 0.4;
+  }
+  const vision::RunwayDetector detector(params);
   const auto prior = tracking ? priors(i) : std::vector<vision::CornerPrior>{};
   std::size_t corners = 0;
   for (auto _ : state) {
@@ -57,10 +65,14 @@ void run(benchmark::State& state, bool tracking) {
 
 void BM_DetectCold(benchmark::State& state) { run(state, false); }
 void BM_DetectTracking(benchmark::State& state) { run(state, true); }
+void BM_DetectColdArea(benchmark::State& state) { run(state, false, true); }
+void BM_DetectTrackingArea(benchmark::State& state) { run(state, true, true); }
 
 // Frames 1..3 of the stored sequence (frame 0 has no runway in view).
 BENCHMARK(BM_DetectCold)->DenseRange(1, 3)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_DetectTracking)->DenseRange(1, 3)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_DetectColdArea)->DenseRange(1, 3)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_DetectTrackingArea)->DenseRange(1, 3)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 }  // namespace
 

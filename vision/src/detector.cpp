@@ -348,6 +348,30 @@ class Pipeline {
     return fitEdgePoints(std::move(pts), std::move(w), d, t1 - t0, min_points, tried, fraction);
   }
 
+  /// Whether an edge (unit direction upwards) shows its grass-pavement
+  /// contrast past its crossing with the far line, between 3 and 60 px on,
+  /// short of the vanishing point: on half of at least four profiles,
+  /// sampled 2.5 px either side (`inner`: +1 when the pavement is to the
+  /// edge's right, as for the left edge) where the inner sample lies beyond
+  /// the far line by 1 px or more (an edge near the rows, as seen from the
+  /// runway, has the runway's own interior under it just past the corner).
+  bool edgeGoesOn(const ImageLine& edge, const ImageLine& far, const Vector2d& vp, double inner,
+                  double polarity) const {
+    const auto corner = intersectRays(edge.centroid, edge.direction, far.centroid, far.direction);
+    if (!corner) return false;
+    const Vector2d n = inner * rightOf(edge.direction);
+    const double t_end = std::min(60.0, edge.direction.dot(vp - *corner) - 3.0);
+    const double beyond = far.distance(vp) > 0.0 ? 1.0 : -1.0;
+    int samples = 0, contrast = 0;
+    for (double t = 3.0; t <= t_end; t += 1.5) {
+      const Vector2d x = *corner + t * edge.direction;
+      if (!r_.inside(x - 2.5 * n) || !r_.inside(x + 2.5 * n) || beyond * far.distance(x + 2.5 * n) < 1.0) continue;
+      ++samples;
+      if (polarity * (r_(x - 2.5 * n) - r_(x + 2.5 * n)) > p_.min_contrast) ++contrast;
+    }
+    return samples >= 4 && 2 * contrast >= samples;
+  }
+
   /// Mean of the luma image at rowSample's exterior points at row v (the grass beside the runway).
   double lumaOutside(const Hypothesis& hy, double v) const {
     const double ul = uAtRow(hy.lp, hy.ld, v), ur = uAtRow(hy.rp, hy.rd, v);
@@ -685,6 +709,13 @@ class Pipeline {
       hy.right = edgeLine(rp, rd, hy.polarity, &hy.fraction_right);
       if (!hy.left || !hy.right) return false;
     }
+    // A far end ends the edges: where both edges go on past it (their
+    // grass-pavement contrast beyond the corners, towards the vanishing
+    // point), it is paint or a change of the pavement's grey, as the aiming
+    // point seen through fog, which the grey level takes for an end.
+    if (grey_far_end() && hy.far_line && edgeGoesOn(*hy.left, *hy.far_line, hy.vp, 1.0, hy.polarity) &&
+        edgeGoesOn(*hy.right, *hy.far_line, hy.vp, -1.0, hy.polarity))
+      hy.far_line.reset();
     // An end line crosses the runway: it must be near the perpendicular of
     // the edges' bisector (a fit that slid onto an edge's points is not).
     // And lean at most half as far as the edges do: seen from the runway the
