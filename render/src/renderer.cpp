@@ -278,6 +278,16 @@ SceneRenderer::SceneRenderer(const Scene& scene, const geometry::CameraIntrinsic
   m.window->SetNumberOfLayers(kLayerCount);
   m.window->SwapBuffersOff();  // read back from VTK's render framebuffer; no display
   m.binding->initialise();
+  if (options.multisamples > 1) {
+    // VTK clamps a request beyond the implementation's limit without a word
+    // (llvmpipe: 4, so --msaa 8 rendered 4x frames).
+    GLint max_samples = 0;
+    glGetIntegerv(GL_MAX_SAMPLES, &max_samples);
+    if (options.multisamples > max_samples)
+      throw RenderError(std::string(backendName(options.backend)) + ": multisamples = " +
+                        std::to_string(options.multisamples) + " is more than this OpenGL implementation offers (" +
+                        std::to_string(max_samples) + "; accepted: 0, or 2 to " + std::to_string(max_samples) + ")");
+  }
 
   m.camera = vtkSmartPointer<vtkCamera>::New();
   vtkNew<vtkMatrix4x4> projection;

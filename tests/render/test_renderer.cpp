@@ -245,6 +245,16 @@ TEST_CASE("a frame with nothing rendered is an error, not an image", "[render]")
   CHECK_THROWS_WITH(renderer.render(up), Catch::Contains("uniform"));
 }
 
+TEST_CASE("more multisamples than the OpenGL implementation offers is an error, not fewer", "[render]") {
+  // llvmpipe offers 4: VTK would clamp 16 to it without a word.
+  render::RenderOptions options;
+  options.multisamples = 16;
+  CHECK_THROWS_AS(render::SceneRenderer(render::targetScene(kTarget), kCases[0].intrinsics, options),
+                  render::RenderError);
+  CHECK_THROWS_WITH(render::SceneRenderer(render::targetScene(kTarget), kCases[0].intrinsics, options),
+                    Catch::Contains("multisamples = 16") && Catch::Contains("accepted"));
+}
+
 TEST_CASE("a context that cannot be made is a one-line error", "[render]") {
   CHECK_THROWS_WITH(render::OffscreenContext(render::Backend::OSMesa, 0, 100), Catch::Contains("size"));
   // Mesa reads its environment once per process: each failure is provoked in
