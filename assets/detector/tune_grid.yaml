@@ -9,10 +9,15 @@
 # profiles alone (refine_blur_sigma_px; -1: the detection's): seen from the
 # runway, the grass beyond the far end is a band of 1-3 px under the grey town
 # or sky, whose two edges, blurred together, push the far end's gradient peak
-# towards the pavement.
+# towards the pavement. With the partial-area estimators (the MSAA campaign's
+# base parameters) the roll-out far corners are located, and the sigma gate
+# decides how many of the worst-conditioned ones (2-3 km, edges 3-4 deg off
+# the rows) are reported: on 14L, with the last tuning's other values, 0.75 px
+# gives 86.8 % detection at RMS 0.70 px below 4 km, 1 px 90.9 % at 0.75 px.
 max_pavement_level: [20, 30]
 blur_sigma_px: [0.4, 0.8, 1.2]
 profile_half_px: [3, 4]
 error_correlation_px: [1, 6, 15]
 refine_blur_sigma_px: [-1, 0.4]
 covariance_scale: [0.5, 1, 2, 4]
+max_sigma_px: [0.75, 1]

@@ -5,6 +5,7 @@
 #include <filesystem>
 #include <fstream>
 #include <iostream>
+#include <limits>
 #include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <sstream>
@@ -12,7 +13,9 @@
 
 #include "hybridnav/app/commands.hpp"
 #include "hybridnav/app/config.hpp"
+#include "hybridnav/app/detector_commands.hpp"
 #include "hybridnav/app/detector_params.hpp"
+#include "hybridnav/vision/evaluation.hpp"
 
 using Catch::Matchers::Contains;
 using hybridnav::app::runCommand;
@@ -208,6 +211,40 @@ TEST_CASE("eval-detector: a sequence without runway, and bad inputs", "[app][det
     CHECK(bad.code == 2);
     CHECK_THAT(bad.err, Contains("--mode 'warm'"));
   }
+}
+
+TEST_CASE("tune's score: detection among the combinations accurate below 4 km, as issue 5 requires", "[app][detector]") {
+  hybridnav::vision::EvaluationSummary s;
+  s.overall.detection_rate = 0.9;
+  s.overall.gross_rate = 0.0;
+  s.below_4km.rms_px = 0.69;
+  s.below_4km.p95_px = 1.49;
+  CHECK(hybridnav::app::tuneScore(s).feasible);
+  CHECK(hybridnav::app::tuneScore(s).score == Approx(0.9));
+  auto infeasible = [](hybridnav::vision::EvaluationSummary t) {
+    const hybridnav::app::TuneScore score = hybridnav::app::tuneScore(t);
+    return !score.feasible && score.score == Approx(t.overall.detection_rate - 1.0);
+  };
+  hybridnav::vision::EvaluationSummary t = s;
+  t.below_4km.rms_px = 0.71;  // every other figure fine: the RMS below 4 km alone decides
+  CHECK(infeasible(t));
+  t = s;
+  t.below_4km.p95_px = 1.51;
+  CHECK(infeasible(t));
+  t = s;
+  t.overall.gross_rate = 0.006;
+  CHECK(infeasible(t));
+  t = s;
+  t.below_4km.rms_px = std::numeric_limits<double>::quiet_NaN();  // nothing reported below 4 km
+  t.below_4km.p95_px = std::numeric_limits<double>::quiet_NaN();
+  CHECK(infeasible(t));
+  // Any feasible combination beats every infeasible one, whatever its detection.
+  t = s;
+  t.overall.detection_rate = 1.0;
+  t.below_4km.rms_px = 0.8;
+  hybridnav::vision::EvaluationSummary low = s;
+  low.overall.detection_rate = 0.1;
+  CHECK(hybridnav::app::tuneScore(low).score > hybridnav::app::tuneScore(t).score);
 }
 
 TEST_CASE("tune: a small grid on a sequence, and bad grids", "[app][detector]") {

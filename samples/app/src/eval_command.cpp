@@ -553,6 +553,15 @@ std::vector<std::string> splitList(const std::string& list) {
 
 }  // namespace
 
+TuneScore tuneScore(const EvaluationSummary& summary) {
+  const ErrorStats& o = summary.overall;
+  TuneScore t;
+  t.feasible = o.gross_rate <= kRequiredGrossRate && summary.below_4km.rms_px <= kRequiredRmsBelow4km_px &&
+               summary.below_4km.p95_px <= kRequiredP95Below4km_px;
+  t.score = (std::isfinite(o.detection_rate) ? o.detection_rate : 0.0) - (t.feasible ? 0.0 : 1.0);
+  return t;
+}
+
 int tuneCommand(const std::vector<std::string>& args) {
   std::string frames, out, grid_file, params_file, score_frames;
   long every = 1, threads = 0;
@@ -659,10 +668,9 @@ int tuneCommand(const std::vector<std::string>& args) {
       for (auto& f : frames_c)
         for (auto& d : f.result.corners) d.cov_px2 *= c.cov_factor;
     c.summary = vision::summarize(frames_c);
-    const ErrorStats& o = c.summary.overall;
-    c.feasible = o.gross_rate <= kRequiredGrossRate && c.summary.below_4km.rms_px <= kRequiredRmsBelow4km_px &&
-                 c.summary.below_4km.p95_px <= kRequiredP95Below4km_px;
-    c.score = (std::isfinite(o.detection_rate) ? o.detection_rate : 0.0) - (c.feasible ? 0.0 : 1.0);
+    const TuneScore t = tuneScore(c.summary);
+    c.feasible = t.feasible;
+    c.score = t.score;
   }
   std::size_t best = 0;
   for (std::size_t k = 1; k < combos.size(); ++k)

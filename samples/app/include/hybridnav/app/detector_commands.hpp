@@ -7,7 +7,21 @@
 #include <string>
 #include <vector>
 
+namespace hybridnav::vision {
+struct EvaluationSummary;
+}
+
 namespace hybridnav::app {
+
+/// `tune`'s score of one combination on the tuning sequence: feasible when
+/// its gross rate is at most 0.5 % and its RMS and p95 errors below 4 km at
+/// most 0.7 and 1.5 px (issue 5; no corner below 4 km is not feasible);
+/// score = detection rate of the eligible corners, minus 1 when infeasible.
+struct TuneScore {
+  bool feasible = false;
+  double score = 0.0;
+};
+TuneScore tuneScore(const vision::EvaluationSummary& summary);
 
 int evalDetectorCommand(const std::vector<std::string>& args);
 int tuneCommand(const std::vector<std::string>& args);
