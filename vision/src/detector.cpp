@@ -275,8 +275,10 @@ class Pipeline {
   /// fractions between those two levels, and the edge lies that much grass
   /// from the pavement's side. Gradient peaks put the edges of a distant
   /// runway 0.05 to 0.09 px inside the pavement (measured at 14R's far
-  /// corners, MSAA 4), which moves a far corner seen from the runway along
-  /// the far end 5 to 10 times as far. A scan line with no steady grass (the
+  /// corners, MSAA 4; areas: 0.05), which moves a far corner seen from the
+  /// runway along the far end 5 to 10 times as far: most of it comes from
+  /// the painted edge line, a tenth of a pixel wide there, whose vegetation
+  /// index is a tenth of the grass's. A scan line with no steady grass (the
   /// thin band between an edge and the town near a far corner), a transition
   /// wider than the scan lines' median or not monotonic gives no point.
   /// `sign`: the derivative sign of the vegetation index along the normal (-d.y, d.x).
