@@ -55,9 +55,11 @@ cv::Mat syntheticRunway(const std::array<Vector2d, 4>& corners /* NL, NR, FL, FR
 /// band of grass that high between the far end and the town (as beyond the 14L
 /// far end); with `paint`, the far end's markings as seen from the runway:
 /// threshold bars within 0.15 px of the end, and the aiming point's two bars a
-/// row below. Drawn at 8x and averaged down.
+/// row below; with `lines`, the edge lines and the centreline, each 2 % of the
+/// runway's width (0.9 m of 45 m: a tenth of a pixel across the edges at the
+/// far end). Drawn at 8x and averaged down.
 cv::Mat rolloutView(double far_v, std::array<Vector2d, 2>* far_corners, double grass_band_px = 0.0,
-                    bool paint = false) {
+                    bool paint = false, bool lines = false) {
   constexpr int kScale = 8, kWidth = 640, kHeight = 512;
   cv::Mat big(kHeight * kScale, kWidth * kScale, CV_8UC3, cv::Scalar(60, 120, 95));  // grass
   auto big_pt = [&](double x, double y) {
@@ -84,6 +86,21 @@ cv::Mat rolloutView(double far_v, std::array<Vector2d, 2>* far_corners, double g
     for (double u = ul + 3.0; u + 1.6 < ur - 3.0; u += 3.2) rect(u, u + 1.6, far_v, far_v + 0.15);
     rect(ul + 6.0, ul + 14.0, far_v + 1.2, far_v + 1.5);
     rect(ur - 14.0, ur - 6.0, far_v + 1.2, far_v + 1.5);
+  }
+  if (lines) {
+    // Stripes from fraction f0 to f1 of the runway's width, far end to bottom.
+    auto stripe = [&](double f0, double f1) {
+      auto u = [&](double v, double f) {
+        const double l = ul - (v - far_v) / slope, r = ur + (v - far_v) / slope;
+        return l + f * (r - l);
+      };
+      const std::vector<cv::Point> quad = {big_pt(u(far_v, f0), far_v), big_pt(u(far_v, f1), far_v),
+                                           big_pt(u(bottom, f1), bottom), big_pt(u(bottom, f0), bottom)};
+      cv::fillConvexPoly(big, quad, cv::Scalar(230, 235, 235), cv::LINE_8, 4);
+    };
+    stripe(0.0, 0.02);
+    stripe(0.98, 1.0);
+    stripe(0.49, 0.51);
   }
   cv::Mat small;
   cv::resize(big, small, cv::Size(kWidth, kHeight), 0.0, 0.0, cv::INTER_AREA);
@@ -418,39 +435,56 @@ TEST_CASE("area_edges: the edges from the pixels' grass fractions, unbiased wher
   // read as grass fractions between the pavement's and the grass's levels
   // (8x supersampled here, as 4x MSAA frames), column by column for these
   // edges 7 deg off the rows. Their distance to the true far corners, which
-  // the far end moves 8 times as far along it, over twelve sub-pixel rows.
-  for (const double area : {0.0, 1.0}) {
-    double inward = 0.0, worst = 0.0;
+  // the far end moves 8 times as far along it, over twelve sub-pixel rows;
+  // without and with painted edge lines a tenth of a pixel across there,
+  // whose vegetation index (2 (G - B) = 10) is a twelfth of the grass's: the
+  // gradient peaks take a part of them for grass, the areas unmix the
+  // pixels with the grey level into grass, paint (the centreline's) and
+  // asphalt.
+  auto inwardBias = [](double area, bool lines, double* worst) {
+    double inward = 0.0;
     int n = 0;
+    *worst = 0.0;
     for (const double far_v : subPixelRows()) {
       std::array<Vector2d, 2> truth;
-      const cv::Mat image = rolloutView(far_v, &truth, 0.0, true);
+      const cv::Mat image = rolloutView(far_v, &truth, 0.0, true, lines);
       vision::DetectorParams params;
       params.far_end_by_grey = 1;
       params.area_edges = area;
       params.edge_quantisation_px = 0.125;
+      params.blur_sigma_px = 0.4;  // as tuned on the MSAA 4 frames
+      params.refine_blur_sigma_px = 0.4;
       const vision::Detection d = vision::RunwayDetector(params).detect(image);
-      INFO("area_edges " << area << ", far end at row " << far_v << ": " << d.reason);
+      INFO("area_edges " << area << ", edge lines " << lines << ", far end at row " << far_v << ": " << d.reason);
       REQUIRE(d.left);
       REQUIRE(d.right);
       // Positive: the fitted edge inside the runway at the true corner.
       for (const double e : {-d.left->distance(truth[0]), d.right->distance(truth[1])}) {
         inward += e;
-        worst = std::max(worst, std::abs(e));
+        *worst = std::max(*worst, std::abs(e));
         ++n;
       }
     }
-    INFO("area_edges " << area << ": edges inside the true far corners by " << inward / n << " px on average, at most "
-                       << worst << " px");
-    // Measured: gradient peaks -0.009 px on average, at most 0.034 px; areas
-    // -0.019 and 0.037 px. (With a painted edge line 0.1 px wide whose
-    // vegetation index is 10 % of the grass's, as the rendered ones seen from
-    // the runway, a separate experiment gave 0.061 / 0.040 px inwards for the
-    // left / right edge with gradient peaks and 0.043 / 0.025 px with areas;
-    // 14R's roll-out frames: 0.085 / 0.054 and 0.056 / 0.049 px.)
-    CHECK(std::abs(inward / n) < 0.03);
-    CHECK(worst < 0.08);
-  }
+    return inward / n;
+  };
+  double worst_peaks = 0.0, worst_areas = 0.0, worst_peaks_lines = 0.0, worst_areas_lines = 0.0;
+  const double peaks = inwardBias(0.0, false, &worst_peaks), areas = inwardBias(1.0, false, &worst_areas);
+  const double peaks_lines = inwardBias(0.0, true, &worst_peaks_lines);
+  const double areas_lines = inwardBias(1.0, true, &worst_areas_lines);
+  INFO("edges inside the true far corners, mean (largest) px: gradient peaks "
+       << peaks << " (" << worst_peaks << "), areas " << areas << " (" << worst_areas << "); with edge lines "
+       << peaks_lines << " (" << worst_peaks_lines << ") and " << areas_lines << " (" << worst_areas_lines << ")");
+  // Measured: gradient peaks -0.006 px (largest 0.060), areas -0.018 (0.034);
+  // with edge lines 0.055 (0.079) and 0.001 (0.016). 14R's roll-out frames,
+  // tuned blurs: gradient peaks 0.085 / 0.054 px (left / right edge), areas
+  // with the vegetation index alone 0.056 / 0.049, with the paint member
+  // 0.016 / 0.004.
+  CHECK(std::abs(areas) < 0.03);
+  CHECK(worst_areas < 0.08);
+  CHECK(std::abs(areas_lines) < 0.03);
+  CHECK(worst_areas_lines < 0.08);
+  CHECK(peaks_lines > 0.04);  // the flaw the areas avoid: revise if the gradient-peak estimator improves
+  CHECK(std::abs(areas_lines) < 0.5 * peaks_lines);
 }
 
 TEST_CASE("refine_blur_sigma_px: a far end under a thin band of grass is located without the band's bias",

@@ -275,15 +275,18 @@ class Pipeline {
   /// fractions between those two levels, and the edge lies that much grass
   /// from the pavement's side. Gradient peaks put the edges of a distant
   /// runway 0.05 to 0.09 px inside the pavement (measured at 14R's far
-  /// corners, MSAA 4; areas: 0.05), which moves a far corner seen from the
-  /// runway along the far end 5 to 10 times as far: most of it comes from
-  /// the painted edge line, a tenth of a pixel wide there, whose vegetation
-  /// index is a tenth of the grass's. A scan line with no steady grass (the
+  /// corners, MSAA 4), which moves a far corner seen from the runway along
+  /// the far end 5 to 10 times as far: the painted edge line, a tenth of a
+  /// pixel wide there, has a tenth of the grass's vegetation index. With the
+  /// grey level (far_end_by_grey) and a paint member (`paint`: grey level,
+  /// vegetation index; nan: none), the transition pixels are unmixed into
+  /// grass, paint and the pavement plateau (0.016 / 0.004 px left there, 0.056
+  /// / 0.049 with the vegetation index alone). A scan line with no steady grass (the
   /// thin band between an edge and the town near a far corner), a transition
   /// wider than the scan lines' median or not monotonic gives no point.
   /// `sign`: the derivative sign of the vegetation index along the normal (-d.y, d.x).
   std::optional<ImageLine> edgeByArea(const Vector2d& p, const Vector2d& d, double t0, double t1, double sign,
-                                      double tau, double* fraction) const {
+                                      double tau, const Eigen::Vector2d& paint, double* fraction) const {
     *fraction = 0.0;
     if (!(t1 - t0 >= 2.0)) return std::nullopt;
     const bool columns = std::abs(d.x()) >= std::abs(d.y());  // scan lines along the image's columns
@@ -321,10 +324,26 @@ class Pipeline {
       if (kp == kg || !pavement(kp) || !grassy(kg) || (kg - kp) * gdir < 0) continue;
       const double P = at(kp), G = at(kg);
       if (!(G - P >= p_.min_contrast)) continue;
+      // With the grey level and a paint member: the transition pixels
+      // unmixed into grass, paint and the pavement plateau's member (a
+      // painted edge line a fraction of a pixel wide reads as a tenth grass
+      // to the vegetation index alone), unless that plateau is paint itself.
+      auto lumaAt = [&](int k) { return columns ? luma_({double(s), double(k)}) : luma_({double(k), double(s)}); };
+      Eigen::Matrix3d m;
+      bool three = false;
+      Eigen::FullPivLU<Eigen::Matrix3d> lu;
+      if (std::isfinite(paint.x()) && !luma_.img.empty()) {
+        const Eigen::Vector2d pave_m(lumaAt(kp), P), grass_m(lumaAt(kg), G);
+        if (paint.x() - pave_m.x() > 2.0 * p_.min_contrast) {
+          m << grass_m.x(), paint.x(), pave_m.x(), grass_m.y(), paint.y(), pave_m.y(), 1.0, 1.0, 1.0;
+          lu.compute(m);
+          three = lu.rcond() > 1e-3;
+        }
+      }
       double grass = 0.0, prev = 0.0;
       bool ok = true;
       for (int k = kp + gdir; k != kg; k += gdir) {
-        const double f = (at(k) - P) / (G - P);
+        const double f = three ? lu.solve(Eigen::Vector3d(lumaAt(k), at(k), 1.0))(0) : (at(k) - P) / (G - P);
         if (f < prev - 0.05) ok = false;
         prev = f;
         grass += f;
@@ -586,6 +605,16 @@ class Pipeline {
     // from the approach.)
     const double pave_luma = grey_far_end() ? median(lumas) : 0.0;
     const double grass_luma = grey_far_end() ? median(lumas_out) : 0.0;
+    // The paint member (grey level, vegetation index): the brightest of the
+    // centreline's samples between the segments' rows, a dash's.
+    Eigen::Vector2d paint(std::nan(""), 0.0);
+    if (grey_far_end())
+      for (double v = hy.v_lo; v <= hy.v_hi; v += std::max(0.5, (hy.v_hi - hy.v_lo) / 60.0)) {
+        const Vector2d x(0.5 * (uAtRow(hy.lp, hy.ld, v) + uAtRow(hy.rp, hy.rd, v)), std::round(v));
+        const Vector2d xi(std::round(x.x()), x.y());
+        if (!luma_.inside(xi)) continue;
+        if (!(luma_(xi) <= paint.x())) paint = {luma_(xi), veg_(xi)};
+      }
     const double luma_step = 3.0 * p_.min_contrast;
     auto beyondNear = [&](double v) {
       double in, ex;
@@ -704,7 +733,7 @@ class Pipeline {
           b = std::min(b, tb);
         }
         if (vegetation_ && p_.area_edges >= 0.5)
-          if (auto line = edgeByArea(p, d, a, b, sign, tau, fraction)) return line;
+          if (auto line = edgeByArea(p, d, a, b, sign, tau, paint, fraction)) return line;
         return refine(p, d, a, b, sign, fraction);
       };
       hy.left = edgeLine(lp, ld, -hy.polarity, &hy.fraction_left);
