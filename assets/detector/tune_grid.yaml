@@ -12,8 +12,9 @@
 # towards the pavement. With the partial-area estimators (the MSAA campaign's
 # base parameters) the roll-out far corners are located, and the sigma gate
 # decides how many of the worst-conditioned ones (2-3 km, edges 3-4 deg off
-# the rows) are reported: on 14L, with the last tuning's other values, 0.75 px
-# gives 86.8 % detection at RMS 0.70 px below 4 km, 1 px 90.9 % at 0.75 px.
+# the rows) are reported: on 14L, with an earlier tuning's other values,
+# 0.75 px gives 86.6 % detection at RMS 0.64 px below 4 km, 1 px 89.9 % at
+# 0.71 px.
 max_pavement_level: [20, 30]
 blur_sigma_px: [0.4, 0.8, 1.2]
 profile_half_px: [3, 4]
