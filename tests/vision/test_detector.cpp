@@ -309,6 +309,47 @@ TEST_CASE("regression on stored LFBO frames with their ground truth", "[vision][
   CHECK(s.all_visible.nees_per_dof < 2.0);
 }
 
+TEST_CASE("regression on stored roll-out frames: the far corners from the pixels' areas, and none through fog",
+          "[vision][detector][regression]") {
+  // tests/data/lfbo_rollout_*: `hybridnav render --rate 2 --msaa 4` on
+  // lfbo_approach, frame 740 in clear weather (far end 1.7 km ahead, against
+  // the town and the sky) and frame 709 at CAT I (the runway fades into fog;
+  // its aiming point, 400 m ahead, was once taken for the far end: 253 px).
+  // Parameters as the MSAA 4 campaign tunes them.
+  vision::DetectorParams params;
+  params.edge_quantisation_px = 0.25;
+  params.far_end_by_grey = 1;
+  params.area_edges = 1;
+  params.blur_sigma_px = 0.4;
+  params.refine_blur_sigma_px = 0.4;
+  params.profile_half_px = 4;
+  const vision::RunwayDetector detector(params);
+  const std::string data = std::string(HYBRIDNAV_SOURCE_DIR) + "/tests/data/";
+  {
+    const vision::Sequence clear = vision::loadSequence(data + "lfbo_rollout_clear");
+    REQUIRE(clear.frames.size() == 1);
+    const auto frames = vision::evaluatedFrames(clear, vision::runDetector(clear, detector, {}));
+    REQUIRE(frames[0].result.corners.size() == 2);
+    for (const auto& c : frames[0].result.corners) {
+      const auto& t = frames[0].truth[static_cast<int>(c.corner)];
+      REQUIRE(t.visible);
+      const Vector2d e = c.uv - t.uv;
+      INFO(geometry::cornerName(c.corner) << " error " << e.transpose());
+      CHECK(e.norm() < 1.0);  // measured 0.19 and 0.07 px
+      CHECK(e.dot(c.cov_px2.inverse() * e) < 9.0);
+    }
+  }
+  {
+    const vision::Sequence fog = vision::loadSequence(data + "lfbo_rollout_cat1");
+    REQUIRE(fog.frames.size() == 1);
+    const auto frames = vision::evaluatedFrames(fog, vision::runDetector(fog, detector, {}));
+    for (const auto& c : frames[0].result.corners) {
+      const auto& t = frames[0].truth[static_cast<int>(c.corner)];
+      CHECK((c.uv - t.uv).norm() < 5.0);
+    }
+  }
+}
+
 TEST_CASE("grey images (photographs) take the Canny-Hough path", "[vision][detector]") {
   const std::array<Vector2d, 4> truth = {Vector2d(290.3, 400.6), Vector2d(350.1, 400.9), Vector2d(308.2, 280.4),
                                          Vector2d(331.9, 280.2)};
