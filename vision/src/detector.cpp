@@ -891,8 +891,9 @@ const std::vector<ParameterInfo>& parameterTable() {
        "grass, column by column from the pixels' pavement fractions (partial-area effect)"},
       {"area_edges", &P::area_edges, 0, 1, true,
        "vegetation channel: 1 locates the runway's edges column by column (row by row when steep) from the "
-       "unblurred pixels' grass fractions between the pavement's and the grass's levels (partial-area effect), "
-       "falling back on the gradient peaks of profiles (0) where too few scan lines cross a steady edge"},
+       "unblurred pixels' grass fractions between the pavement's and the grass's levels (partial-area effect; "
+       "with far_end_by_grey the grey level also unmixes a painted edge line), falling back on the gradient "
+       "peaks of profiles (0) where too few scan lines cross a steady edge; for anti-aliased images"},
       {"error_correlation_px", &P::error_correlation_px, 1, 1000, false,
        "edge points of a line closer than this (px) along it share their errors (blur, the texture beside the "
        "edge, what lies beyond it): a line spanning L px counts 1 + L / this independent points"},
