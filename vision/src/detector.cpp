@@ -60,6 +60,28 @@ cv::Mat floatBlurred(const cv::Mat& image8, double sigma_px) {
   return f;
 }
 
+/// Keeps the elements of each vector whose `keep` flag is set, in order.
+template <class... Vectors>
+void keepWhere(const std::vector<char>& keep, Vectors&... vectors) {
+  auto one = [&](auto& v) {
+    std::size_t k = 0;
+    for (std::size_t i = 0; i < v.size(); ++i)
+      if (keep[i]) v[k++] = v[i];
+    v.resize(k);
+  };
+  (one(vectors), ...);
+}
+
+/// Flags the edge points whose transition spans at most the median number of
+/// pixels: the image's own (its optics and anti-aliasing); a longer one has
+/// paint (or a shadow) next to the edge.
+std::vector<char> typicalTransitions(const std::vector<double>& transition_px) {
+  const double typical = median(transition_px);
+  std::vector<char> keep(transition_px.size());
+  for (std::size_t i = 0; i < keep.size(); ++i) keep[i] = transition_px[i] <= typical;
+  return keep;
+}
+
 /// Line through p along d, as u at row v (d must not be horizontal).
 double uAtRow(const Vector2d& p, const Vector2d& d, double v) { return p.x() + (v - p.y()) * d.x() / d.y(); }
 
@@ -356,15 +378,7 @@ class Pipeline {
       rows.push_back(std::abs(kg - kp) - 1);
     }
     if (tried == 0 || pts.size() < 3) return std::nullopt;
-    const double typical = median(rows);
-    std::size_t k = 0;
-    for (std::size_t i = 0; i < pts.size(); ++i)
-      if (rows[i] <= typical) {
-        pts[k] = pts[i];
-        w[k++] = w[i];
-      }
-    pts.resize(k);
-    w.resize(k);
+    keepWhere(typicalTransitions(rows), pts, w);
     const double min_points = std::min(p_.min_line_points, std::max(3.0, (t1 - t0) / 1.0));
     return fitEdgePoints(std::move(pts), std::move(w), d, t1 - t0, min_points, tried, fraction);
   }
@@ -517,22 +531,7 @@ class Pipeline {
     // crossing: those left out below have paint next to the end, no failure
     // of its evidence.
     const int crossings = static_cast<int>(pts.size());
-    // The image's own transition spans the fewest rows (its optics and
-    // anti-aliasing); a longer one has paint (or a shadow) next to the end.
-    auto keepIf = [&](const std::function<bool(std::size_t)>& keep) {
-      std::size_t k = 0;
-      for (std::size_t i = 0; i < pts.size(); ++i)
-        if (keep(i)) {
-          pts[k] = pts[i];
-          w[k] = w[i];
-          signs[k++] = signs[i];
-        }
-      pts.resize(k);
-      w.resize(k);
-      signs.resize(k);
-    };
-    const double typical = median(rows);
-    keepIf([&](std::size_t i) { return rows[i] <= typical; });
+    keepWhere(typicalTransitions(rows), pts, w, signs);
     // Paint in a transition row itself (the threshold bars, a fraction of a
     // pixel from the end when seen from the runway) reads as background (or
     // beyond it) to the grey level: it only ever moves a crossing into the
@@ -565,7 +564,9 @@ class Pipeline {
           lo = sorted[i];
           break;
         }
-      keepIf([&](std::size_t i) { return away[i] >= lo - 1e-9 && away[i] <= lo + kCluster; });
+      std::vector<char> keep(pts.size());
+      for (std::size_t i = 0; i < keep.size(); ++i) keep[i] = away[i] >= lo - 1e-9 && away[i] <= lo + kCluster;
+      keepWhere(keep, pts, w);
     }
     // Three crossings suffice: each is a column's exact pavement length.
     auto line = fitEdgePoints(std::move(pts), std::move(w), d, span - 2.0 * e, 3.0, crossings, fraction);
@@ -608,7 +609,7 @@ class Pipeline {
     // The paint member (grey level, vegetation index): the brightest of the
     // centreline's samples between the segments' rows, a dash's.
     Eigen::Vector2d paint(std::nan(""), 0.0);
-    if (grey_far_end())
+    if (grey_far_end() && p_.area_edges >= 0.5)
       for (double v = hy.v_lo; v <= hy.v_hi; v += std::max(0.5, (hy.v_hi - hy.v_lo) / 60.0)) {
         const Vector2d x(0.5 * (uAtRow(hy.lp, hy.ld, v) + uAtRow(hy.rp, hy.rd, v)), std::round(v));
         const Vector2d xi(std::round(x.x()), x.y());
@@ -1111,7 +1112,8 @@ Detection RunwayDetector::detect(const cv::Mat& image, const std::vector<CornerP
   // distant runway want the wider blur.
   cv::Mat rf, vf;
   if (p.refine_blur_sigma_px >= 0.0) rf = floatBlurred(c8, p.refine_blur_sigma_px);
-  if (vegetation) vf = floatBlurred(c8, 0.0);  // the vegetation index, unblurred
+  // The vegetation index, unblurred, for the partial-area estimators only.
+  if (vegetation && (p.far_end_by_grey >= 0.5 || p.area_edges >= 0.5)) vf = floatBlurred(c8, 0.0);
   if (p.blur_sigma_px > 0.05) cv::GaussianBlur(c8, c8, cv::Size(0, 0), p.blur_sigma_px);
   cv::Mat cf;
   c8.convertTo(cf, CV_32F);
