@@ -313,9 +313,12 @@ TEST_CASE("regression on stored roll-out frames: the far corners from the pixels
           "[vision][detector][regression]") {
   // tests/data/lfbo_rollout_*: `hybridnav render --rate 2 --msaa 4` on
   // lfbo_approach, frame 740 in clear weather (far end 1.7 km ahead, against
-  // the town and the sky) and frame 709 at CAT I (the runway fades into fog;
-  // its aiming point, 400 m ahead, was once taken for the far end: 253 px).
-  // Parameters as the MSAA 4 campaign tunes them.
+  // the town and the sky), the same on 14L, frame 708 (far end 2.3 km
+  // ahead, a band of grass thinner than a pixel between it and the town's
+  // grey ground line, once read as pavement: 3.0 and 4.4 px), and frame
+  // 709 at CAT I (the runway fades into fog; its aiming point, 400 m ahead,
+  // was once taken for the far end: 253 px). Parameters as the MSAA 4
+  // campaign tunes them.
   vision::DetectorParams params;
   params.edge_quantisation_px = 0.25;
   params.far_end_by_grey = 1;
@@ -325,17 +328,21 @@ TEST_CASE("regression on stored roll-out frames: the far corners from the pixels
   params.profile_half_px = 4;
   const vision::RunwayDetector detector(params);
   const std::string data = std::string(HYBRIDNAV_SOURCE_DIR) + "/tests/data/";
-  {
-    const vision::Sequence clear = vision::loadSequence(data + "lfbo_rollout_clear");
+  // Measured: 14R 0.19 and 0.07 px, 14L 0.72 and 0.56 px (the far end's
+  // row 0.09 px off, at a crossing angle of 9 deg; 3.0 and 4.4 px before
+  // the pavement's share was confined to the rows up to the grass band).
+  for (const char* name : {"lfbo_rollout_clear", "lfbo_rollout_14L"}) {
+    const vision::Sequence clear = vision::loadSequence(data + name);
     REQUIRE(clear.frames.size() == 1);
     const auto frames = vision::evaluatedFrames(clear, vision::runDetector(clear, detector, {}));
+    INFO(name);
     REQUIRE(frames[0].result.corners.size() == 2);
     for (const auto& c : frames[0].result.corners) {
       const auto& t = frames[0].truth[static_cast<int>(c.corner)];
       REQUIRE(t.visible);
       const Vector2d e = c.uv - t.uv;
       INFO(geometry::cornerName(c.corner) << " error " << e.transpose());
-      CHECK(e.norm() < 1.0);  // measured 0.19 and 0.07 px
+      CHECK(e.norm() < 1.0);
       CHECK(e.dot(c.cov_px2.inverse() * e) < 9.0);
     }
   }

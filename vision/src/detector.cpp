@@ -451,11 +451,12 @@ class Pipeline {
   /// in proportion to the areas they cover, whatever the optics' blur;
   /// unmixing its grey level and vegetation index (three members, two
   /// channels and the fractions' sum) gives its pavement fraction, and the
-  /// column's pavement length in those rows is their sum. Skipped: a column
+  /// column's pavement length is their sum over the rows from the pavement
+  /// up to the first without any or beyond the grass band. Skipped: a column
   /// whose background is not steady or is off the pavement's grey by less
   /// than 1.5 luma_step, whose pavement fraction does not grow monotonically
-  /// downwards (paint next to the end, as the aiming point seen from the
-  /// runway), whose transition spans more rows than the columns' median, and
+  /// downwards over those rows (paint next to the end, as the aiming point
+  /// seen from the runway), whose transition spans more rows than the columns' median, and
   /// the crossings beyond the cluster nearest the pavement (paint in the
   /// transition row itself). The line is the robust fit of the crossings
   /// (fitEdgePoints: with the quantisation of a near-horizontal edge).
@@ -504,22 +505,47 @@ class Pipeline {
       m << bg.x(), grass.x(), pave.x(), bg.y(), grass.y(), pave.y(), 1.0, 1.0, 1.0;
       const Eigen::FullPivLU<Eigen::Matrix3d> lu(m);
       const bool three = lu.rcond() > 1e-3;
-      auto paveFraction = [&](const Eigen::Vector2d& px) {
-        if (three) return lu.solve(Eigen::Vector3d(px.x(), px.y(), 1.0))(2);
-        return (px.x() - bg.x()) / (pave.x() - bg.x());
+      // (background, grass, pavement) shares of a pixel.
+      auto shares = [&](const Eigen::Vector2d& px) -> Eigen::Vector3d {
+        if (three) return lu.solve(Eigen::Vector3d(px.x(), px.y(), 1.0));
+        const double pf = (px.x() - bg.x()) / (pave.x() - bg.x());
+        return {1.0 - pf, 0.0, pf};
       };
       // Down from the background to the first pavement row.
       int bottom = top + 1;
+      std::vector<double> pfs, gfs;
+      for (; bottom < rc + reach; ++bottom) {
+        const Eigen::Vector3d sh = shares(at(bottom));
+        if (sh(2) >= 0.95) break;
+        pfs.push_back(sh(2));
+        gfs.push_back(sh(1));
+      }
+      if (bottom >= rc + reach || std::abs(at(rc + reach).x() - pave.x()) > 0.5 * luma_step) continue;
+      // The pavement's share is in the run of rows right above it, up to
+      // the first row with none of it (grass, or the grass mixed with the
+      // background) or past the grass: the grass lies between the pavement
+      // and whatever is beyond, and a row with less of it than a row
+      // nearer the pavement is beyond the band. What the run leaves out is
+      // no pavement, whatever the three members make of it: a town's grey
+      // ground line behind a band of grass thinner than a pixel reads as
+      // half pavement (14L frame 708, 2.3 km: the end 0.5 px too far), and
+      // where the background is no third member either (the town's ground
+      // line again), the rows above a grass band make the pavement's
+      // fractions non-monotonic (14L frame 770: the whole end rejected).
+      std::size_t run = pfs.size();
+      for (double g_max = 0.0; run > 0; --run) {
+        const std::size_t i = run - 1;
+        if (pfs[i] <= 0.05 || (g_max >= 0.1 && gfs[i] < g_max - 0.05)) break;
+        g_max = std::max(g_max, gfs[i]);
+      }
       double covered = 0.0, prev = 0.0;
       bool ok = true;
-      for (; bottom < rc + reach; ++bottom) {
-        const double pf = paveFraction(at(bottom));
-        if (pf < prev - 0.05) ok = false;
-        if (pf >= 0.95) break;
-        covered += pf;
-        prev = pf;
+      for (std::size_t i = run; i < pfs.size(); ++i) {
+        if (pfs[i] < prev - 0.05) ok = false;
+        covered += pfs[i];
+        prev = pfs[i];
       }
-      if (!ok || bottom >= rc + reach || std::abs(at(rc + reach).x() - pave.x()) > 0.5 * luma_step) continue;
+      if (!ok) continue;
       // Pavement from the bottom of the last transition row up: the crossing.
       pts.emplace_back(x, bottom - 0.5 - covered);
       w.push_back(std::abs(step));
@@ -541,6 +567,7 @@ class Pipeline {
     // most among those holding at least half as many as the densest one
     // (the columns clear of paint agree to a few hundredths of a pixel; a
     // bar's edge leaves a partial, scattered shift).
+    int shortened = 0;
     if (pts.size() >= 4) {
       constexpr double kCluster = 0.1;
       const ImageLine rough = fitLine(pts, w);
@@ -565,11 +592,19 @@ class Pipeline {
           break;
         }
       std::vector<char> keep(pts.size());
-      for (std::size_t i = 0; i < keep.size(); ++i) keep[i] = away[i] >= lo - 1e-9 && away[i] <= lo + kCluster;
+      for (std::size_t i = 0; i < keep.size(); ++i) {
+        keep[i] = away[i] >= lo - 1e-9 && away[i] <= lo + kCluster;
+        if (away[i] > lo + kCluster) ++shortened;
+      }
       keepWhere(keep, pts, w);
     }
     // Three crossings suffice: each is a column's exact pavement length.
     auto line = fitEdgePoints(std::move(pts), std::move(w), d, span - 2.0 * e, 3.0, crossings, fraction);
+    // The columns the paint shortened agree with the line as well as those
+    // fitted: the support counts both (14R frame 747, the threshold bars in
+    // the row below the end: 9 columns fitted, 33 crossed, 21 of them
+    // shortened by 0.3 to 0.6 px).
+    if (line) *fraction = std::min(1.0, (line->points + shortened) / static_cast<double>(crossings));
     // Its points must spread across the runway, not bunch at one side.
     if (line && std::abs(line->centroid.x() - 0.5 * (a->x() + b->x())) > 0.2 * span) line.reset();
     return line;

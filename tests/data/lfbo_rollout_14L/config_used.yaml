@@ -1,0 +1,106 @@
+# Every scenario key used by this run with its value, defaults included
+# (units as in the key names; see assets/scenarios/lfbo_approach.yaml).
+aerodrome: ../runways/lfbo.yaml
+baro.errors: on
+baro.loop_time_constant_s: 60
+baro.noise_sigma_m: 5
+baro.rate_hz: 1
+baro.reference_pressure_error_hpa: 0
+filter.closed_loop: on
+filter.scale_misalignment_angle_deg: 57.2957795131
+gnss.elevation_mask_deg: 5
+gnss.ephemeris: nominal
+gnss.errors: on
+gnss.mode: gps+gal-dual
+gnss.multipath_smoothing_time_s: 100
+gnss.rate_hz: 1
+gnss.start: 2026-06-01T08:00:00
+gnss.start_spread_s: 86400
+gnss.yuma_week: 0
+imu.accel.bias_instability_ug: 0
+imu.accel.bias_repeatability_ug: 80
+imu.accel.correlation_time_s: 3600
+imu.accel.misalignment_urad: 20
+imu.accel.scale_factor_ppm: 80
+imu.accel.vrw_ug_per_rthz: 10
+imu.class: A
+imu.errors: on
+imu.gyro.arw_deg_per_rth: 0.003
+imu.gyro.bias_instability_degph: 0.005
+imu.gyro.bias_repeatability_degph: 0.01
+imu.gyro.correlation_time_s: 1800
+imu.gyro.misalignment_urad: 12
+imu.gyro.scale_factor_ppm: 12
+imu.in_run_model: gauss_markov
+imu.rate_hz: 100
+init.attitude_from_alignment: on
+init.attitude_offset_deg: [0, 0, 0]
+init.attitude_sigma_deg: [0.005, 0.005, 0.05]
+init.errors: on
+init.heading_sigma_cap_deg: 2
+init.position_offset_m: [0, 0, 0]
+init.position_sigma_m: [3, 3, 3]
+init.velocity_offset_mps: [0, 0, 0]
+init.velocity_sigma_mps: [0.05, 0.05, 0.05]
+init.wander_angle_deg: 0
+name: lfbo_approach
+output.rate_hz: 10
+render.blur_sigma_px: 0
+render.exposure_ev: 0
+render.fog_color: [0.74, 0.75, 0.77]
+render.noise_seed: 1
+render.noise_sigma_dn: 0
+render.visibility: clear
+run.duration_s: -1
+run.start_s: 0
+sim.errors: on
+sim.seed: 1
+trajectory.anchor: touchdown
+trajectory.initial.aoa_deg: 3
+trajectory.initial.path_deg: 0
+trajectory.initial.speed_mps: 92
+trajectory.runway: 14L
+trajectory.segments.0.duration_s: 62
+trajectory.segments.0.kind: level
+trajectory.segments.0.speed_mps: 82
+trajectory.segments.0.transition_s: 5
+trajectory.segments.1.bank_deg: 25
+trajectory.segments.1.heading_change_deg: 60
+trajectory.segments.1.kind: turn
+trajectory.segments.1.transition_s: 4
+trajectory.segments.2.aoa_deg: 4.5
+trajectory.segments.2.duration_s: 20
+trajectory.segments.2.kind: level
+trajectory.segments.2.speed_mps: 76
+trajectory.segments.2.transition_s: 5
+trajectory.segments.3.bank_deg: 20
+trajectory.segments.3.heading_change_deg: 30
+trajectory.segments.3.kind: turn
+trajectory.segments.3.transition_s: 4
+trajectory.segments.4.aoa_deg: 5.5
+trajectory.segments.4.duration_s: 16
+trajectory.segments.4.kind: level
+trajectory.segments.4.speed_mps: 71
+trajectory.segments.4.transition_s: 5
+trajectory.segments.5.duration_s: 207
+trajectory.segments.5.kind: descent
+trajectory.segments.5.path_deg: -3
+trajectory.segments.5.speed_mps: 69.5
+trajectory.segments.5.transition_s: 6
+trajectory.segments.6.aoa_deg: 6.5
+trajectory.segments.6.duration_s: 6
+trajectory.segments.6.kind: flare
+trajectory.segments.6.path_deg: -0.6
+trajectory.segments.6.speed_mps: 68
+trajectory.segments.6.transition_s: 6
+trajectory.segments.7.duration_s: 1
+trajectory.segments.7.kind: touchdown
+trajectory.segments.7.path_deg: 0
+trajectory.segments.7.transition_s: 1
+trajectory.segments.8.aoa_deg: 0
+trajectory.segments.8.duration_s: 40
+trajectory.segments.8.kind: rollout
+trajectory.segments.8.speed_mps: 16
+trajectory.segments.8.transition_s: 5
+trajectory.touchdown_distance_m: 450
+trajectory.touchdown_offset_m: 0
