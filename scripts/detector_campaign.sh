@@ -9,7 +9,8 @@
 #   scripts/detector_campaign.sh [-o DIR] [-b HYBRIDNAV] [-r RATE] [-e EVERY] [-m MSAA] [-a]
 #
 # Defaults: DIR = results/detector, HYBRIDNAV = build/bin/hybridnav, RATE = 2
-# frames per second (sequences and tuning are done once and reused), EVERY = 1
+# frames per second (sequences are rendered once and reused, and so is the tuning
+# unless the binary is newer), EVERY = 1
 # (tuning uses every 14L frame; N: one in N), MSAA = 4 samples per pixel: the frames
 # integrate over the pixel as a camera does, and the detector is told the
 # step in which they resolve an edge (edge_quantisation_px = 1 / MSAA) and
@@ -28,7 +29,7 @@ rate=2
 every=1
 msaa=4
 assemble_only=0
-usage() { sed -n '2,20p' "$0" | sed 's/^# \{0,1\}//'; }
+usage() { sed -n '2,21p' "$0" | sed 's/^# \{0,1\}//'; }
 while getopts "o:b:r:e:m:ah" opt; do
   case "$opt" in
     o) out="$OPTARG" ;;
@@ -67,7 +68,9 @@ if m > 1: print('far_end_by_grey: 1'); print('area_edges: 1')" "$msaa")
   render 14R_clear
   render 14L_clear --set trajectory.runway=14L
   for v in cat1 cat2 cat3; do render "14R_$v" --from 220 --set render.visibility=$v; done
-  [ -f "$out/tune/best_params.yaml" ] ||
+  # The tuning is redone when the binary is newer than it (a rebuilt
+  # detector makes the old choice stale).
+  [ "$out/tune/best_params.yaml" -nt "$bin" ] ||
     "$bin" tune --frames "$out/frames_14L_clear" --every "$every" --score-frames "$out/frames_14R_clear" \
       --params "$out/base_params.yaml" --grid "$root/assets/detector/tune_grid.yaml" --out "$out/tune" --quiet
   for s in 14R_clear 14R_cat1 14R_cat2 14R_cat3 14L_clear; do

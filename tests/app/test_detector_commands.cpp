@@ -267,6 +267,16 @@ TEST_CASE("tune: a small grid on a sequence, and bad grids", "[app][detector]") 
   CHECK(fs::exists(out / "heldout" / "detector_summary.json"));
   CHECK_NOTHROW(hybridnav::app::loadDetectorParams((out / "best_params.yaml").string()));
 
+  // A gate no corner comes near leaves every combination tied: the base
+  // parameters' value is kept, wherever it stands in the grid.
+  writeFile(dir / "base.yaml", "max_sigma_px: 100\n");
+  writeFile(dir / "gates.yaml", "max_sigma_px: [60, 100, 80]\n");
+  fs::remove_all(out);
+  REQUIRE(run("tune", {"--frames", seq.string(), "--out", out.string(), "--grid", (dir / "gates.yaml").string(),
+                       "--params", (dir / "base.yaml").string(), "--quiet"})
+              .code == 0);
+  CHECK(hybridnav::app::loadDetectorParams((out / "best_params.yaml").string()).max_sigma_px == 100.0);
+
   writeFile(dir / "bad_key.yaml", "hough_thresold: [12, 18]\n");
   Captured bad =
       run("tune", {"--frames", seq.string(), "--out", out.string(), "--grid", (dir / "bad_key.yaml").string()});

@@ -430,7 +430,8 @@ std::string tuneHelp() {
          "Score: a combination is feasible when its gross rate is <= 0.5 % and its RMS and p95 errors below\n"
          "4 km are <= 0.7 and 1.5 px; score = detection rate of the eligible corners if feasible, detection\n"
          "rate - 1 if not (any feasible combination beats every infeasible one). Ties: the lower RMS, then\n"
-         "NEES per dof nearer 1.\n"
+         "NEES per dof nearer 1, then fewer values changed from the base parameters (a gate the tuning\n"
+         "sequences never close is not tightened).\n"
          "covariance_scale only scales the reported covariance in cold mode, so its values are applied to the\n"
          "detections of each run rather than run again (exact; it decides the NEES tie-break).\n"
          "Writes tuning.csv (one row per combination), tradeoff.png (plots/), best_params.yaml, report.md,\n"
@@ -496,19 +497,25 @@ struct Combination {
   EvaluationSummary summary;
   bool feasible = false;
   double score = 0.0;
+  int changed = 0;  ///< grid axes whose value differs from the base parameters'
 };
 
 double neesDistance(double nees_per_dof) {
   return std::isfinite(nees_per_dof) && nees_per_dof > 0.0 ? std::abs(std::log(nees_per_dof)) : 1e9;
 }
 
-/// Whether a ranks above b (score, then RMS, then NEES per dof nearer 1).
+/// Whether a ranks above b (score, then RMS, then NEES per dof nearer 1,
+/// then fewer values changed from the base parameters: what the tuning
+/// sequences cannot tell apart stays where it was; max_sigma_px, say, when
+/// no corner of theirs comes near the gate).
 bool better(const Combination& a, const Combination& b) {
   if (std::abs(a.score - b.score) > 1e-12) return a.score > b.score;
   const double ra = std::isfinite(a.summary.overall.rms_px) ? a.summary.overall.rms_px : 1e9;
   const double rb = std::isfinite(b.summary.overall.rms_px) ? b.summary.overall.rms_px : 1e9;
   if (std::abs(ra - rb) > 1e-12) return ra < rb;
-  return neesDistance(a.summary.overall.nees_per_dof) < neesDistance(b.summary.overall.nees_per_dof);
+  const double na = neesDistance(a.summary.overall.nees_per_dof), nb = neesDistance(b.summary.overall.nees_per_dof);
+  if (std::abs(na - nb) > 1e-12) return na < nb;
+  return a.changed < b.changed;
 }
 
 std::string tradeoffFigure(const std::string& plots_dir, const std::vector<Combination>& combos,
@@ -615,6 +622,8 @@ int tuneCommand(const std::vector<std::string>& args) {
     for (std::size_t g = 0; g < grid.size(); ++g) {
       c.values.push_back(grid[g].values[index[g]]);
       vision::setParameter(c.params, grid[g].name, c.values.back());
+      for (const auto& info : vision::parameterTable())
+        if (grid[g].name == info.name && base.*(info.member) != c.values.back()) ++c.changed;
     }
     try {
       vision::validate(c.params);
