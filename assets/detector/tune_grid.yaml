@@ -11,10 +11,11 @@
 # or sky, whose two edges, blurred together, push the far end's gradient peak
 # towards the pavement. With the partial-area estimators (the MSAA campaign's
 # base parameters) the roll-out far corners are located, and the sigma gate
-# decides how many of the worst-conditioned ones (2-3 km, edges 3-4 deg off
-# the rows) are reported: on 14L, with an earlier tuning's other values,
-# 0.75 px gives 86.6 % detection at RMS 0.64 px below 4 km, 1 px 89.9 % at
-# 0.71 px.
+# may drop the worst-conditioned ones (2-3 km, edges 3-9 deg off the rows).
+# On 14L 0.9 and 1 now tie exactly (no corner between them), and tune keeps
+# the base value on exact ties (1, the built-in default); an earlier 14L
+# roll-out, before the far end's pavement share stopped at the grass band,
+# needed 0.75 (86.6 % detection at RMS 0.64 px below 4 km; 1: 89.9 % at 0.71).
 max_pavement_level: [20, 30]
 blur_sigma_px: [0.4, 0.8, 1.2]
 profile_half_px: [3, 4]

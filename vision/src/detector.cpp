@@ -602,7 +602,7 @@ class Pipeline {
     auto line = fitEdgePoints(std::move(pts), std::move(w), d, span - 2.0 * e, 3.0, crossings, fraction);
     // The columns the paint shortened agree with the line as well as those
     // fitted: the support counts both (14R frame 747, the threshold bars in
-    // the row below the end: 9 columns fitted, 33 crossed, 21 of them
+    // the row below the end: 9 columns fitted, 33 crossed, 17 of them
     // shortened by 0.3 to 0.6 px).
     if (line) *fraction = std::min(1.0, (line->points + shortened) / static_cast<double>(crossings));
     // Its points must spread across the runway, not bunch at one side.

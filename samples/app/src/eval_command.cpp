@@ -212,9 +212,11 @@ std::string reportMarkdown(const EvaluationSummary& s, const RunInfo& info, cons
   o << "## By phase (eligible corners)\n\n" << kStatsHeader << statsRow("approach (threshold ahead)", s.approach)
     << statsRow("past the threshold (far corners)", s.past_threshold) << "\n"
     << "Past the threshold only the far end is in view, a row or two of pixels high at the horizon, and the "
-       "edges meet it at a grazing angle: a one-pixel quantisation of that row moves a far corner along its "
-       "edge by several pixels. The detector does not report corners whose lines cross at less than "
-       "min_corner_angle_deg, or whose sigma exceeds max_sigma_px, so these corners are mostly not detected.\n\n";
+       "edges meet it at 5 to 10 deg: an error of that row moves a far corner along its edge 6 to 11 times as "
+       "far. Point-sampled frames know the row to within a pixel, and their far corners are too uncertain to "
+       "report; anti-aliased frames hold it in the pixels' areas (far_end_by_grey, area_edges). Corners whose "
+       "lines cross at less than min_corner_angle_deg, or whose fitted sigma exceeds max_sigma_px, are not "
+       "reported.\n\n";
   o << "## By corner (eligible corners)\n\n" << kStatsHeader;
   for (int c = 0; c < geometry::kRunwayCornerCount; ++c)
     o << statsRow(geometry::cornerName(static_cast<vision::RunwayCorner>(c)), s.by_corner[c]);
