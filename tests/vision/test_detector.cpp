@@ -236,6 +236,29 @@ TEST_CASE("detector parameters: table, validation and errors naming the paramete
   CHECK_THROWS_WITH(vision::validate(p), Catch::Contains("canny_high"));
 }
 
+TEST_CASE("min_aspect: a runway seen from 20 m above its threshold is wider than deep; a flat band is no runway",
+          "[vision][detector]") {
+  // Depth / near width is about height / width: 0.45 here, as 14R from
+  // 21.5 m at 86 m out (frame 684, rejected by the old ratio of 0.5).
+  const std::array<Vector2d, 4> low = {Vector2d(120.3, 450.6), Vector2d(520.1, 450.6), Vector2d(310.2, 270.4),
+                                       Vector2d(330.4, 270.4)};
+  const cv::Mat image = syntheticRunway(low);
+  const vision::Detection d = vision::RunwayDetector().detect(image);
+  INFO(d.reason);
+  REQUIRE(d.corners.size() == 4);
+  for (const auto& c : d.corners) CHECK((c.uv - low[static_cast<int>(c.corner)]).norm() < 0.5);
+  vision::DetectorParams strict;
+  strict.min_aspect = 0.5;
+  CHECK(vision::RunwayDetector(strict).detect(image).corners.empty());
+  // A band 8 times wider than deep (a town or a field on the horizon).
+  const std::array<Vector2d, 4> flat = {Vector2d(120.3, 330.6), Vector2d(520.1, 330.6), Vector2d(150.2, 280.4),
+                                        Vector2d(490.4, 280.4)};
+  CHECK(vision::RunwayDetector().detect(syntheticRunway(flat)).corners.empty());
+  vision::DetectorParams loose;
+  loose.min_aspect = 0.0;
+  CHECK(vision::RunwayDetector(loose).detect(syntheticRunway(flat)).corners.size() == 4);  // the gate rejects it
+}
+
 TEST_CASE("detector on a synthetic anti-aliased runway: sub-pixel corners, honest covariance", "[vision][detector]") {
   // A runway seen from the approach: near end 60 px wide, far end 24 px, 120 px deep.
   const std::array<Vector2d, 4> truth = {Vector2d(290.3, 400.6), Vector2d(350.1, 400.9), Vector2d(308.2, 280.4),

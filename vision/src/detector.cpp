@@ -803,9 +803,11 @@ class Pipeline {
       if (!(w_low >= 0.25 * width_)) return false;
     }
     if (hy.near_line && hy.far_line) {
-      // A runway seen from the approach is longer in the image than its near
-      // end is wide (length/width >= 20 and a glide path >= 2.5 deg give a
-      // ratio near 1 or more); a town band or a field on the horizon is not.
+      // A runway seen from height h at distance D from its near end, L long
+      // and W wide, is h / W x L / (D + L) as deep in the image as its near
+      // end is wide: 1.2 at 1 km on a 3 deg path, 0.48 at 86 m (21.5 m up,
+      // 14R frame 684, which a ratio of 0.5 used to reject); a town band or
+      // a field on the horizon is far flatter.
       const Vector2d nl = *intersectRays(hy.near_line->centroid, hy.near_line->direction, hy.left->centroid, hy.left->direction);
       const Vector2d nr = *intersectRays(hy.near_line->centroid, hy.near_line->direction, hy.right->centroid, hy.right->direction);
       const double near_width = (nr - nl).norm();
@@ -945,7 +947,8 @@ const std::vector<ParameterInfo>& parameterTable() {
        "is rejected (deg)"},
       {"min_aspect", &P::min_aspect, 0, 100, false,
        "smallest ratio of the runway's image depth (near to far end) to its near-end width when both ends are "
-       "seen (a runway on a 3 deg path is several times deeper than wide; a town band on the horizon is not)"},
+       "seen: about height / width for a long runway (0.3: 13.5 m above a 45 m runway, whose threshold is "
+       "crossed at about 15 m; a town band on the horizon is far flatter)"},
       {"min_corner_angle_deg", &P::min_corner_angle_deg, 0, 89, false,
        "an edge and an end line crossing at a smaller angle give no corner (deg); above it the corner's "
        "covariance (max_sigma_px) decides: the far end seen from the runway crosses its edges at 5-10 deg, "

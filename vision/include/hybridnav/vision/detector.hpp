@@ -84,7 +84,7 @@ struct DetectorParams {
   double edge_quantisation_px = 1.0;    ///< step in which the pixel grid resolves an edge along a row (1: no anti-aliasing)
   double covariance_scale = 1.0;        ///< factor on the fitted covariance (consistency tuning)
   double max_end_lean_deg = 12;         ///< end lines lean at most this from the perpendicular of the bisector
-  double min_aspect = 0.5;              ///< image depth / near width of a runway seen at both ends, at least
+  double min_aspect = 0.3;              ///< image depth / near width of a runway seen at both ends, at least
   double min_corner_angle_deg = 3;      ///< edges and end lines crossing at a smaller angle give no corner
   double max_sigma_px = 1.0;            ///< corners with a larger fitted sigma (major axis, before covariance_scale) are not reported
   double min_confidence = 0.3;          ///< detections below this confidence are not reported
