@@ -456,9 +456,9 @@ class Pipeline {
   /// whose background is not steady or is off the pavement's grey by less
   /// than 1.5 luma_step, whose pavement fraction does not grow monotonically
   /// downwards over those rows (paint next to the end, as the aiming point
-  /// seen from the runway), whose transition spans more rows than the columns' median, and
-  /// the crossings beyond the cluster nearest the pavement (paint in the
-  /// transition row itself). The line is the robust fit of the crossings
+  /// seen from the runway), whose transition spans more rows than the
+  /// columns' median, and the crossings beyond the cluster nearest the
+  /// pavement (paint in the transition row itself). The line is the robust fit of the crossings
   /// (fitEdgePoints: with the quantisation of a near-horizontal edge).
   /// `pave` and `grass`: the two members' (grey level, vegetation index).
   std::optional<ImageLine> farEndByArea(const Vector2d& lp, const Vector2d& ld, const Vector2d& rp, const Vector2d& rd,
@@ -528,10 +528,11 @@ class Pipeline {
       // nearer the pavement is beyond the band. What the run leaves out is
       // no pavement, whatever the three members make of it: a town's grey
       // ground line behind a band of grass thinner than a pixel reads as
-      // half pavement (14L frame 708, 2.3 km: the end 0.5 px too far), and
-      // where the background is no third member either (the town's ground
-      // line again), the rows above a grass band make the pavement's
-      // fractions non-monotonic (14L frame 770: the whole end rejected).
+      // half pavement (14L frame 708, 2.3 km: the end 0.4-0.8 px too far),
+      // and where the background is no third member either (the town's
+      // ground line again), the rows above a grass band made the pavement's
+      // fractions non-monotonic (14L frame 770: one column of 40 kept, and
+      // the gradient peaks' fallback 0.26 px off).
       std::size_t run = pfs.size();
       for (double g_max = 0.0; run > 0; --run) {
         const std::size_t i = run - 1;
