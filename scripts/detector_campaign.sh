@@ -18,7 +18,7 @@
 # area_edges 1); -m 0: point-sampled frames (1, and both 0, the built-in
 # defaults). -a only assembles DIR/report.md from what is in
 # DIR. The fog sequences start at t = 220 s (8.5 km from the threshold), since
-# fog hides the runway beyond. About 16 min on 2 cores (11 with the frames rendered).
+# fog hides the runway beyond. About 17 min on 2 cores (12 with the frames rendered).
 # Needs bash and python3 (standard library only).
 set -euo pipefail
 

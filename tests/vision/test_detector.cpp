@@ -228,6 +228,9 @@ TEST_CASE("detector parameters: table, validation and errors naming the paramete
   }
   vision::setParameter(p, "canny_low", 30.0);
   CHECK(p.canny_low == 30.0);
+  CHECK(vision::getParameter(p, "canny_low") == 30.0);
+  CHECK(vision::getParameter(p, "min_aspect") == p.min_aspect);
+  CHECK_THROWS_WITH(vision::getParameter(p, "cany_low"), Catch::Contains("unknown detector parameter 'cany_low'"));
   CHECK_THROWS_WITH(vision::setParameter(p, "cany_low", 1.0), Catch::Contains("unknown detector parameter 'cany_low'") &&
                                                                   Catch::Contains("canny_low"));
   CHECK_THROWS_WITH(vision::setParameter(p, "channel", 3.0), Catch::Contains("channel = 3") && Catch::Contains("[0, 1]"));

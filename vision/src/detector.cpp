@@ -3,6 +3,7 @@
 #include <Eigen/Eigenvalues>
 #include <Eigen/LU>
 #include <algorithm>
+#include <array>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -254,6 +255,14 @@ class Pipeline {
     return in / (2 * n);
   }
 
+  /// Mean of `img` at row v just outside the edges (lp, ld), (rp, rd): the
+  /// grass beside the runway, a quarter of its width out (2.5 px at least).
+  double exteriorMean(const Sampler& img, const Hypothesis& hy, double v) const {
+    const double ul = uAtRow(hy.lp, hy.ld, v), ur = uAtRow(hy.rp, hy.rd, v);
+    const double off = std::max(2.5, 0.25 * (ur - ul));
+    return 0.5 * (img({ul - off, v}) + img({ur + off, v}));
+  }
+
   /// Interior and exterior contrast at row v for edges (lp, ld), (rp, rd), in
   /// the localisation image (refine_blur_sigma_px): the pair test's levels,
   /// the pavement and grass levels of a hypothesis and the walks to its ends.
@@ -261,8 +270,7 @@ class Pipeline {
     double w;
     *interior = interiorMean(r_, hy, v, &w);
     if (!(w >= 1.0)) return false;
-    const double off = std::max(2.5, 0.25 * w);
-    *exterior = 0.5 * (r_({uAtRow(hy.lp, hy.ld, v) - off, v}) + r_({uAtRow(hy.rp, hy.rd, v) + off, v}));
+    *exterior = exteriorMean(r_, hy, v);
     return true;
   }
 
@@ -407,19 +415,6 @@ class Pipeline {
     return samples >= 4 && 2 * contrast >= samples;
   }
 
-  /// Mean of the luma image at rowSample's exterior points at row v (the grass beside the runway).
-  double lumaOutside(const Hypothesis& hy, double v) const {
-    const double ul = uAtRow(hy.lp, hy.ld, v), ur = uAtRow(hy.rp, hy.rd, v);
-    const double off = std::max(2.5, 0.25 * (ur - ul));
-    return 0.5 * (luma_({ul - off, v}) + luma_({ur + off, v}));
-  }
-
-  /// Mean of the luma image over the interior bands of rowSample at row v.
-  double lumaAtRow(const Hypothesis& hy, double v) const {
-    double w;
-    return interiorMean(luma_, hy, v, &w);
-  }
-
   /// Share of the interior at row v (between 10 and 90 % of the width, the
   /// centreline's band excluded) that is off the pavement: grass (the contrast
   /// image past tau) or a grey level more than luma_step / 2 from the
@@ -472,7 +467,8 @@ class Pipeline {
     const double e = std::min(p_.corner_exclusion_px, 0.2 * span);
     const int u0 = static_cast<int>(std::ceil(std::min(a->x(), b->x()) + e));
     const int u1 = static_cast<int>(std::floor(std::max(a->x(), b->x()) - e));
-    const int reach = 6;  // rows searched either side of the coarse line
+    constexpr int reach = 6;  // rows searched either side of the coarse line
+    constexpr int kRows = 2 * reach + 2;  // the column's rows read, rc - reach - 1 to rc + reach
     std::vector<Vector2d> pts;
     std::vector<double> w, rows, signs;
     int tried = 0;
@@ -481,9 +477,13 @@ class Pipeline {
       if (std::abs(f - 0.5) < 0.06) continue;  // the centreline's paint
       const int rc = static_cast<int>(std::lround(c.y() + (u - c.x()) * d.y() / d.x()));
       const double x = u;
-      if (!luma_.inside({x, double(rc - reach - 1)}) || !luma_.inside({x, double(rc + reach)})) continue;
+      const int v0 = rc - reach - 1;
+      if (!luma_.inside({x, double(v0)}) || !luma_.inside({x, double(rc + reach)})) continue;
       ++tried;
-      auto at = [&](int v) { return Eigen::Vector2d(luma_({x, double(v)}), veg_({x, double(v)})); };
+      // The column's (grey level, vegetation index), read once.
+      std::array<Eigen::Vector2d, kRows> column;
+      for (int k = 0; k < kRows; ++k) column[k] = {luma_({x, double(v0 + k)}), veg_({x, double(v0 + k)})};
+      auto at = [&](int v) -> const Eigen::Vector2d& { return column[static_cast<std::size_t>(v - v0)]; };
       // The background: up from the row to the first one off the pavement's
       // grey, further up to the first steady pair of rows (above the pixels
       // that mix it with grass or pavement), then down while it stays steady.
@@ -505,20 +505,21 @@ class Pipeline {
       m << bg.x(), grass.x(), pave.x(), bg.y(), grass.y(), pave.y(), 1.0, 1.0, 1.0;
       const Eigen::FullPivLU<Eigen::Matrix3d> lu(m);
       const bool three = lu.rcond() > 1e-3;
-      // (background, grass, pavement) shares of a pixel.
-      auto shares = [&](const Eigen::Vector2d& px) -> Eigen::Vector3d {
-        if (three) return lu.solve(Eigen::Vector3d(px.x(), px.y(), 1.0));
-        const double pf = (px.x() - bg.x()) / (pave.x() - bg.x());
-        return {1.0 - pf, 0.0, pf};
-      };
+      // (background, grass, pavement) shares of each row from the background down.
+      std::array<Eigen::Vector3d, kRows> shares;
+      auto shareOf = [&](int v) -> const Eigen::Vector3d& { return shares[static_cast<std::size_t>(v - v0)]; };
       // Down from the background to the first pavement row.
       int bottom = top + 1;
-      std::vector<double> pfs, gfs;
       for (; bottom < rc + reach; ++bottom) {
-        const Eigen::Vector3d sh = shares(at(bottom));
+        const Eigen::Vector2d& px = at(bottom);
+        Eigen::Vector3d& sh = shares[static_cast<std::size_t>(bottom - v0)];
+        if (three) {
+          sh = lu.solve(Eigen::Vector3d(px.x(), px.y(), 1.0));
+        } else {
+          const double pf = (px.x() - bg.x()) / (pave.x() - bg.x());
+          sh = {1.0 - pf, 0.0, pf};
+        }
         if (sh(2) >= 0.95) break;
-        pfs.push_back(sh(2));
-        gfs.push_back(sh(1));
       }
       if (bottom >= rc + reach || std::abs(at(rc + reach).x() - pave.x()) > 0.5 * luma_step) continue;
       // The pavement's share is in the run of rows right above it, up to
@@ -532,19 +533,21 @@ class Pipeline {
       // and where the background is no third member either (the town's
       // ground line again), the rows above a grass band made the pavement's
       // fractions non-monotonic (14L frame 770: one column of 40 kept, and
-      // the gradient peaks' fallback 0.26 px off).
-      std::size_t run = pfs.size();
-      for (double g_max = 0.0; run > 0; --run) {
-        const std::size_t i = run - 1;
-        if (pfs[i] <= 0.05 || (g_max >= 0.1 && gfs[i] < g_max - 0.05)) break;
-        g_max = std::max(g_max, gfs[i]);
+      // the gradient peaks' fallback 0.26 px off). Within the run the
+      // fraction must not grow upwards (paint next to the end).
+      int run_top = bottom;
+      for (double g_max = 0.0; run_top - 1 > top; --run_top) {
+        const Eigen::Vector3d& sh = shareOf(run_top - 1);
+        if (sh(2) <= 0.05 || (g_max >= 0.1 && sh(1) < g_max - 0.05)) break;
+        g_max = std::max(g_max, sh(1));
       }
       double covered = 0.0, prev = 0.0;
       bool ok = true;
-      for (std::size_t i = run; i < pfs.size(); ++i) {
-        if (pfs[i] < prev - 0.05) ok = false;
-        covered += pfs[i];
-        prev = pfs[i];
+      for (int v = run_top; v < bottom; ++v) {
+        const double pf = shareOf(v)(2);
+        if (pf < prev - 0.05) ok = false;
+        covered += pf;
+        prev = pf;
       }
       if (!ok) continue;
       // Pavement from the bottom of the last transition row up: the crossing.
@@ -622,8 +625,9 @@ class Pipeline {
         ins.push_back(in);
         exs.push_back(ex);
         if (grey_far_end()) {
-          lumas.push_back(lumaAtRow(hy, v));
-          lumas_out.push_back(lumaOutside(hy, v));
+          double w;
+          lumas.push_back(interiorMean(luma_, hy, v, &w));
+          lumas_out.push_back(exteriorMean(luma_, hy, v));
         }
       }
     }
@@ -973,6 +977,15 @@ void checkRange(const ParameterInfo& info, double value) {
   throw std::invalid_argument(msg);
 }
 
+const ParameterInfo& parameterNamed(const std::string& name) {
+  std::string names;
+  for (const auto& info : parameterTable()) {
+    if (name == info.name) return info;
+    names += names.empty() ? info.name : std::string(", ") + info.name;
+  }
+  throw std::invalid_argument("unknown detector parameter '" + name + "' (accepted: " + names + ")");
+}
+
 }  // namespace
 
 void validate(const DetectorParams& p) {
@@ -983,17 +996,12 @@ void validate(const DetectorParams& p) {
 }
 
 void setParameter(DetectorParams& p, const std::string& name, double value) {
-  std::string names;
-  for (const auto& info : parameterTable()) {
-    if (name == info.name) {
-      checkRange(info, value);  // the range of this one; pairs are checked by validate()
-      p.*info.member = value;
-      return;
-    }
-    names += names.empty() ? info.name : std::string(", ") + info.name;
-  }
-  throw std::invalid_argument("unknown detector parameter '" + name + "' (accepted: " + names + ")");
+  const ParameterInfo& info = parameterNamed(name);
+  checkRange(info, value);  // the range of this one; pairs are checked by validate()
+  p.*info.member = value;
 }
+
+double getParameter(const DetectorParams& p, const std::string& name) { return p.*parameterNamed(name).member; }
 
 ImageLine fitLine(const std::vector<Vector2d>& points, const std::vector<double>& weights, double sigma_floor_px) {
   if (points.size() < 2 || weights.size() != points.size())

@@ -612,6 +612,8 @@ int tuneCommand(const std::vector<std::string>& args) {
   std::vector<vision::RunwayDetector> detectors;
   std::vector<std::string> skipped;
   std::vector<std::size_t> index(grid.size(), 0);
+  std::vector<double> base_values;  // each axis' value in the base parameters
+  for (const auto& g : grid) base_values.push_back(vision::getParameter(base, g.name));
   for (std::size_t k = 0; k < total; ++k) {
     Combination c;
     c.params = base;
@@ -624,8 +626,7 @@ int tuneCommand(const std::vector<std::string>& args) {
     for (std::size_t g = 0; g < grid.size(); ++g) {
       c.values.push_back(grid[g].values[index[g]]);
       vision::setParameter(c.params, grid[g].name, c.values.back());
-      for (const auto& info : vision::parameterTable())
-        if (grid[g].name == info.name && base.*(info.member) != c.values.back()) ++c.changed;
+      if (c.values.back() != base_values[g]) ++c.changed;
     }
     try {
       vision::validate(c.params);

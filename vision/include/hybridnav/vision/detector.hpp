@@ -104,6 +104,9 @@ void validate(const DetectorParams& p);
 /// Sets a parameter by name; throws std::invalid_argument for an unknown name
 /// (listing the accepted names) or a value out of range.
 void setParameter(DetectorParams& p, const std::string& name, double value);
+/// A parameter's value by name; throws std::invalid_argument for an unknown
+/// name (listing the accepted names).
+double getParameter(const DetectorParams& p, const std::string& name);
 
 /// A predicted corner (tracking mode): pixel and covariance (px^2).
 struct CornerPrior {
