@@ -1,8 +1,10 @@
 #include "hybridnav/app/report.hpp"
 
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <cstdio>
+#include <map>
 #include <optional>
 #include <sstream>
 
@@ -43,18 +45,39 @@ std::string sensorJson(const fusion::SensorSet& sensors) {
   return "[" + list + "]";
 }
 
-/// Mean NEES over every epoch of every run (9 dof: position, velocity, attitude).
+/// Independent samples among `count` samples of each run: per run, at least
+/// one and at most its count, the count over the series' correlation length.
+double effectiveSamples(const std::vector<std::size_t>& count_per_run, double correlation_samples) {
+  double n = 0.0;
+  for (std::size_t c : count_per_run)
+    if (c > 0) n += std::clamp(static_cast<double>(c) / correlation_samples, 1.0, static_cast<double>(c));
+  return n;
+}
+
+/// Mean NEES over every epoch of every run (9 dof: position, velocity,
+/// attitude), and its standard error: the NEES of a run is correlated from
+/// epoch to epoch, so its epochs count once per correlation time.
 struct Nees {
   double mean = std::nan("");
+  double standard_error = std::nan("");
   std::size_t samples = 0;
 };
 Nees meanNees(const std::vector<fusion::RunResult>& runs) {
   Nees n;
-  double sum = 0.0;
-  for (const auto& r : runs)
+  std::vector<std::vector<double>> series;
+  double sum = 0.0, sum2 = 0.0;
+  for (const auto& r : runs) {
+    auto& x = series.emplace_back();
     for (double v : r.nees)
-      if (std::isfinite(v)) sum += v, ++n.samples;
-  if (n.samples > 0) n.mean = sum / static_cast<double>(n.samples);
+      if (std::isfinite(v)) x.push_back(v), sum += v, sum2 += v * v, ++n.samples;
+  }
+  if (n.samples == 0) return n;
+  const double count = static_cast<double>(n.samples);
+  n.mean = sum / count;
+  std::vector<std::size_t> counts;
+  for (const auto& x : series) counts.push_back(x.size());
+  const double variance = std::max(sum2 / count - n.mean * n.mean, 0.0);
+  n.standard_error = std::sqrt(variance / effectiveSamples(counts, correlationSamples(series, n.mean)));
   return n;
 }
 
@@ -217,87 +240,366 @@ std::string summaryJson(const LoadedScenario& loaded, const fusion::Trajectory& 
   return j.str();
 }
 
+namespace {
+
+/// The 1 Hz samples of each run inside a window (the selection of
+/// fusion::windowStats), as that run's navigation errors.
+std::vector<std::vector<fusion::NavError>> windowErrors(const fusion::Window& w,
+                                                        const std::vector<fusion::RunResult>& runs) {
+  std::vector<std::vector<fusion::NavError>> out;
+  for (const auto& r : runs) {
+    auto& errors = out.emplace_back();
+    for (std::size_t i = 0; i < r.truth.size() && i < r.nav.size(); ++i) {
+      const double t = r.truth[i].t_s;
+      if (t < w.t_start_s - 1e-9 || t > w.t_end_s + 1e-9 || std::abs(t - std::round(t)) > 1e-6) continue;
+      errors.push_back(fusion::navError(r.nav[i], r.truth[i]));
+    }
+  }
+  return out;
+}
+
+/// The signed errors whose magnitude is each component of
+/// fusion::errorComponents (the horizontal velocity, a norm, has two).
+std::vector<double> signedParts(const fusion::NavError& e, const std::string& key, double bearing_rad) {
+  const double c = std::cos(bearing_rad), s = std::sin(bearing_rad);
+  if (key == "north_m") return {e.position_n_m.x()};
+  if (key == "east_m") return {e.position_n_m.y()};
+  if (key == "alt_m") return {e.position_n_m.z()};
+  if (key == "hvel_mps") return {e.velocity_n_mps.x(), e.velocity_n_mps.y()};
+  if (key == "vvel_mps") return {e.velocity_n_mps.z()};
+  if (key == "heading_deg") return {e.euler_rad.z()};
+  if (key == "cross_track_m") return {-s * e.position_n_m.x() + c * e.position_n_m.y()};
+  return {c * e.position_n_m.x() + s * e.position_n_m.y()};  // along_track_m
+}
+
+/// Effective sample counts of one window's statistics: per error component,
+/// and the magnitudes themselves per component, sorted.
+struct WindowSamples {
+  std::map<std::string, double> effective;
+  std::map<std::string, std::vector<double>> sorted;
+};
+WindowSamples windowSamples(const fusion::Window& w, const std::vector<fusion::RunResult>& runs, double bearing_rad) {
+  WindowSamples out;
+  const auto errors = windowErrors(w, runs);
+  std::vector<std::size_t> counts;
+  for (const auto& run : errors) counts.push_back(run.size());
+  for (const auto& key : fusion::kErrorComponents) {
+    std::vector<std::vector<double>> series;  // one per run and signed part
+    auto& sorted = out.sorted[key];
+    for (const auto& run : errors) {
+      std::vector<std::vector<double>> parts;
+      for (const auto& e : run) {
+        const auto p = signedParts(e, key, bearing_rad);
+        parts.resize(p.size());
+        for (std::size_t j = 0; j < p.size(); ++j) parts[j].push_back(p[j] * (key == "heading_deg" ? geometry::kRadToDeg : 1.0));
+        sorted.push_back(fusion::errorComponents(e, bearing_rad).at(key));
+      }
+      for (auto& part : parts) series.push_back(std::move(part));
+    }
+    std::sort(sorted.begin(), sorted.end());
+    // About zero, not the mean: a run's bias does not average out within the run.
+    out.effective[key] = effectiveSamples(counts, correlationSamples(series, 0.0));
+  }
+  return out;
+}
+
+/// RMS over a window's 1 Hz samples of the filter's one-sigma, per component
+/// of the accuracy table (the horizontal velocity's from its north and east sigmas).
+std::map<std::string, double> windowSigma(const fusion::Window& w, const fusion::RunResult& r) {
+  std::map<std::string, double> sum2;
+  std::size_t n = 0;
+  for (std::size_t i = 0; i < r.truth.size() && i < r.sigma.size(); ++i) {
+    const double t = r.truth[i].t_s;
+    if (t < w.t_start_s - 1e-9 || t > w.t_end_s + 1e-9 || std::abs(t - std::round(t)) > 1e-6) continue;
+    const auto& s = r.sigma[i];
+    sum2["north_m"] += s.position_n_m.x() * s.position_n_m.x();
+    sum2["east_m"] += s.position_n_m.y() * s.position_n_m.y();
+    sum2["alt_m"] += s.position_n_m.z() * s.position_n_m.z();
+    sum2["hvel_mps"] += s.velocity_n_mps.head<2>().squaredNorm();
+    sum2["vvel_mps"] += s.velocity_n_mps.z() * s.velocity_n_mps.z();
+    sum2["heading_deg"] += std::pow(s.euler_rad.z() * geometry::kRadToDeg, 2);
+    ++n;
+  }
+  for (auto& [k, v] : sum2) v = std::sqrt(v / static_cast<double>(n));
+  return sum2;
+}
+
+constexpr std::array<const char*, 6> kTable4Names = {"north", "east", "altitude", "horizontal velocity",
+                                                     "vertical velocity", "heading"};
+constexpr std::array<const char*, 6> kTable4Keys = {"north_m", "east_m", "alt_m", "hvel_mps", "vvel_mps", "heading_deg"};
+
+std::string unitOf(const std::string& key) {
+  return key.ends_with("_mps") ? "m/s" : key.ends_with("_deg") ? "deg" : "m";
+}
+
+std::string seconds(double t_s) {
+  char text[32];
+  std::snprintf(text, sizeof text, "%.0f", t_s);
+  return text;
+}
+
+/// `value` rounded to a multiple of 10^place, without an exponent.
+std::string formatAtPlace(double value, int place) {
+  if (!std::isfinite(value)) return "n/a";
+  char text[64];
+  if (place >= 0) {
+    const double unit = std::pow(10.0, place);
+    std::snprintf(text, sizeof text, "%.0f", std::round(value / unit) * unit);
+  } else {
+    std::snprintf(text, sizeof text, "%.*f", -place, value);
+  }
+  return text;
+}
+
+/// The coasting table: the mean filter sigma and the RMS error across runs
+/// at the outage's start and end and after it, and the share of runs within
+/// 3 sigma (one run: its error, and whether it is within 3 sigma).
+std::string outageTable(const OutageSummary& outage, std::size_t runs) {
+  const bool campaign = runs > 1;
+  std::ostringstream md;
+  md << "\nGNSS outage (coasting) from " << seconds(outage.start_s) << " s for " << seconds(outage.duration_s)
+     << (campaign ? " s: mean filter sigma and RMS error of position across runs, and the share of runs with the "
+                    "north, east and height errors all within 3 sigma (a consistent filter: 99 %; pass from 98 %).\n\n"
+                  : " s: the filter's sigma and this run's position error.\n\n")
+     << "| epoch | t (s) | sigma N / E / H (m) | " << (campaign ? "RMS" : "error") << " N / E / H (m) | within 3 sigma |\n"
+     << "|---|---|---|---|---|\n";
+  const std::array<std::string, 3> names = {"outage start", "outage end", jsonNumber(kRecovery_s) + " s after the end"};
+  // RMS over N runs: relative standard error 1 / sqrt(2 N); one run's error is what it is.
+  const double relative_error = 1.0 / std::sqrt(2.0 * static_cast<double>(runs));
+  for (std::size_t p = 0; p < 3; ++p) {
+    const auto& point = outage.points[p];
+    md << "| " << names[p] << " | " << seconds(point.t_s) << " | ";
+    for (int i = 0; i < 3; ++i) md << (i ? " / " : "") << formatSignificant(point.sigma_m[i], 2);
+    md << " | ";
+    for (int i = 0; i < 3; ++i)
+      md << (i ? " / " : "")
+         << (campaign ? formatMeasured(point.rms_m[i], point.rms_m[i] * relative_error)
+                      : formatSignificant(point.rms_m[i], 2));
+    md << " | " << (campaign ? formatAtPlace(100.0 * point.within_3sigma, 0) + " %" : point.within_3sigma >= 1.0 ? "yes" : "no")
+       << " |\n";
+  }
+  return md.str();
+}
+
+}  // namespace
+
+std::string formatMeasured(double value, double standard_error) {
+  if (!(std::isfinite(standard_error) && standard_error > 0.0)) return formatSignificant(value, 3);
+  // The Particle Data Group's rule: two significant digits of the uncertainty
+  // when its leading digits are 100 to 354, else one; the value to the same place.
+  const int exponent = static_cast<int>(std::floor(std::log10(standard_error)));
+  const double leading = standard_error / std::pow(10.0, exponent - 2);
+  return formatAtPlace(value, exponent - (leading < 355.0 ? 1 : 0));
+}
+
+std::string formatSignificant(double value, int digits) {
+  if (!std::isfinite(value) || value == 0.0) return formatAtPlace(value, 0);
+  return formatAtPlace(value, static_cast<int>(std::floor(std::log10(std::abs(value)))) - digits + 1);
+}
+
+double percentileStandardError(const std::vector<double>& sorted, double p, double effective_samples) {
+  const std::size_t n = sorted.size();
+  if (n < 2 || !(effective_samples > 0.0)) return std::nan("");
+  // The rank of the p-th percentile among n_eff independent samples is
+  // binomial, sigma sqrt(n_eff q (1 - q)); in ranks of the n stored samples
+  // that is n / n_eff times as many. Half the spread of the order statistics
+  // one such sigma either side estimates the standard error without assuming
+  // a distribution.
+  const double q = p / 100.0;
+  const double half_ranks = std::sqrt(q * (1.0 - q) / effective_samples) * static_cast<double>(n);
+  const double rank = q * static_cast<double>(n - 1);
+  auto at = [&](double r) {
+    r = std::clamp(r, 0.0, static_cast<double>(n - 1));
+    const auto lo = static_cast<std::size_t>(std::floor(r));
+    const std::size_t hi = std::min(lo + 1, n - 1);
+    return sorted[lo] + (r - static_cast<double>(lo)) * (sorted[hi] - sorted[lo]);
+  };
+  return 0.5 * (at(rank + half_ranks) - at(rank - half_ranks));
+}
+
+double correlationSamples(const std::vector<std::vector<double>>& series, double mean) {
+  // Integrated autocorrelation time, 1 + 2 sum rho_k, pooled over the series,
+  // summed until rho first falls below 0.05 (Sokal's windowing, simplified).
+  double c0 = 0.0;
+  std::size_t longest = 0;
+  for (const auto& x : series) {
+    for (double v : x) c0 += (v - mean) * (v - mean);
+    longest = std::max(longest, x.size());
+  }
+  if (!(c0 > 0.0)) return 1.0;
+  double tau = 1.0;
+  for (std::size_t k = 1; k < longest; ++k) {
+    double ck = 0.0;
+    for (const auto& x : series)
+      for (std::size_t i = 0; i + k < x.size(); ++i) ck += (x[i] - mean) * (x[i + k] - mean);
+    const double rho = ck / c0;
+    if (rho < 0.05) break;
+    tau += 2.0 * rho;
+  }
+  return std::min(tau, static_cast<double>(std::max<std::size_t>(longest, 1)));
+}
+
 std::string reportMarkdown(const LoadedScenario& loaded, const fusion::Trajectory& trajectory,
                            const std::vector<fusion::RunResult>& runs, const fusion::SensorSet& sensors,
                            double wall_s, const std::string& command_line) {
   const fusion::Scenario& s = loaded.scenario;
   const Summary summary = summarize(s, trajectory, runs);
   const auto& required = fusion::requiredAccuracy95();
+  const bool campaign = runs.size() > 1;
+  const double bearing = referenceBearing_rad(s);
+  std::vector<WindowSamples> samples;
+  for (const auto& stats : summary.windows) samples.push_back(windowSamples(stats.window, runs, bearing));
+  // The larger of the distribution-free error and the Gaussian one (for the
+  // 95th percentile of |e|, e normal: 0.95 / sqrt(n_eff) of it): the order
+  // statistics of a run whose error is mostly a bias spread little, yet its
+  // percentile says little of the next run's.
+  auto p95Error = [&](std::size_t w, const std::string& key) {
+    const double n = samples[w].effective.at(key);
+    return std::max(percentileStandardError(samples[w].sorted.at(key), 95.0, n),
+                    0.95 / std::sqrt(n) * summary.windows[w].p95.at(key));
+  };
+  const Nees nees = meanNees(runs);
+  const std::optional<fusion::SigmaOverRms> ratios =
+      campaign && nees.samples > 0 ? std::optional(consistencyRatios(runs)) : std::nullopt;
+  const auto outage = outageSummary(s, runs);
+
   std::ostringstream md;
-  md << "# " << s.name << ": " << runs.size() << (runs.size() == 1 ? " run" : " runs") << "\n\n"
+  md << "# " << s.name << ": " << runs.size() << (campaign ? " runs" : " run") << "\n\n"
      << "Reproduce: `" << command_line << "`\n\n"
-     << "- IMU class " << fusion::imuClassName(s.imu_class) << ", aiding: " << sensorList(sensors)
-     << ", simulated errors " << (s.sim_errors ? "on" : "off") << ", seeds " << s.seed << " to "
-     << s.seed + runs.size() - 1 << "\n"
-     << "- wall time " << jsonNumber(wall_s) << " s\n\n"
-     << "95th percentile of the absolute error over the 1 Hz samples of every run (thesis 6.3), against the "
-        "required accuracy of thesis Table 4 (pass when at most the requirement).\n\n";
-  char cell[96];
+     << "| requirement | measured | verdict |\n|---|---|---|\n";
+  // Accuracy: the worst window against thesis Table 4 (95 %, every phase).
+  for (std::size_t c = 0; c < kTable4Keys.size(); ++c) {
+    const std::string key = kTable4Keys[c];
+    std::size_t worst = 0;
+    for (std::size_t w = 1; w < summary.windows.size(); ++w)
+      if (summary.windows[w].p95.at(key) > summary.windows[worst].p95.at(key)) worst = w;
+    if (summary.windows.empty()) break;
+    const double v = summary.windows[worst].p95.at(key), se = p95Error(worst, key);
+    md << "| 95 % " << kTable4Names[c] << " error <= " << jsonNumber(required.at(key), 3) << " " << unitOf(key)
+       << " in every window (thesis Table 4) | " << formatMeasured(v, se) << " +- " << formatMeasured(se, se) << " "
+       << unitOf(key) << " (" << summary.windows[worst].window.name << ") | "
+       << (v <= required.at(key) ? "pass" : "**fail**") << " |\n";
+  }
+  if (campaign && nees.samples > 0) {
+    const double half = 1.96 * std::sqrt(18.0 / static_cast<double>(runs.size()));
+    md << "| mean NEES of position, velocity, attitude in [" << formatSignificant(9.0 - half, 3) << ", "
+       << formatSignificant(9.0 + half, 3) << "] (95 % band of a mean of " << runs.size()
+       << " chi-square(9) draws) | " << formatMeasured(nees.mean, nees.standard_error) << " | "
+       << (std::abs(nees.mean - 9.0) <= half ? "pass" : "**fail**") << " |\n";
+  }
+  // A ratio of RMS values over N runs: relative standard error 1 / sqrt(2 N).
+  const double ratio_error = 1.0 / std::sqrt(2.0 * static_cast<double>(runs.size()));
+  if (ratios) {
+    Eigen::Index worst = 0;
+    for (Eigen::Index i = 1; i < ratios->min_window.size(); ++i)
+      if (ratios->min_window[i] < ratios->min_window[worst]) worst = i;
+    md << "| mean filter sigma / RMS error >= " << jsonNumber(ratios->limit) << " in every "
+       << jsonNumber(ratios->window_s) << " s window | " << formatMeasured(ratios->min_window[worst], ratio_error)
+       << " ("
+       << kRatioNames[static_cast<std::size_t>(worst)] << ", from " << seconds(ratios->min_window_start_s[worst])
+       << " s) | " << (ratios->passes() ? "pass" : "**fail**") << " |\n";
+  }
+  if (campaign && outage)
+    md << "| runs within 3 sigma " << jsonNumber(kRecovery_s) << " s after the GNSS outage >= 98 % | "
+       << formatAtPlace(100.0 * outage->points[2].within_3sigma, 0) << " % | "
+       << (outage->recovered() ? "pass" : "**fail**") << " |\n";
+  md << "\n- IMU class " << fusion::imuClassName(s.imu_class) << ", aiding: " << sensorList(sensors)
+     << ", simulated errors " << (s.sim_errors ? "on" : "off") << ", "
+     << (campaign ? "seeds " + std::to_string(s.seed) + " to " + std::to_string(s.seed + runs.size() - 1)
+                  : "seed " + std::to_string(s.seed))
+     << "\n- wall time " << formatSignificant(wall_s, 2) << " s\n\n"
+     << "95th percentile of the absolute error over the 1 Hz samples of "
+     << (campaign ? "every run" : "the run") << " (thesis 6.3), against the required accuracy of thesis Table 4 "
+     << "(pass when at most the requirement). Each figure is given to the digit its standard error supports "
+        "(the spread of the order statistics around it, with the samples counted as independent once per "
+        "correlation time of the error"
+     << (campaign ? "" : "; a single run's figures say little of the next run's") << ").\n\n";
   md << "| window | samples | north (m) | east (m) | altitude (m) | horizontal velocity (m/s) | vertical velocity (m/s) "
         "| heading (deg) | cross-track (m) | along-track (m) |\n|---|---|---|---|---|---|---|---|---|---|\n";
-  md << "| required | | 130 | 130 | 45 | 0.5 | 0.15 | 0.4 | | |\n";
-  for (const auto& stats : summary.windows) {
-    md << "| " << stats.window.name << " (" << jsonNumber(stats.window.t_start_s) << "-"
-       << jsonNumber(stats.window.t_end_s) << " s) | " << stats.samples;
+  md << "| required |";
+  for (const auto& k : fusion::kErrorComponents)
+    md << " | " << (required.count(k) ? jsonNumber(required.at(k), 3) : "");
+  md << " |\n";
+  for (std::size_t w = 0; w < summary.windows.size(); ++w) {
+    const auto& stats = summary.windows[w];
+    md << "| " << stats.window.name << " (" << seconds(stats.window.t_start_s) << "-" << seconds(stats.window.t_end_s)
+       << " s) | " << stats.samples;
     for (const auto& k : fusion::kErrorComponents) {
       const double v = stats.p95.at(k);
       const auto req = required.find(k);
-      const char* mark = req == required.end() ? "" : (v <= req->second ? " pass" : " **fail**");
-      std::snprintf(cell, sizeof cell, " | %.3g%s", v, mark);
-      md << cell;
+      md << " | " << formatMeasured(v, p95Error(w, k))
+         << (req == required.end() ? "" : (v <= req->second ? " pass" : " **fail**"));
     }
     md << " |\n";
   }
-  md << "\nFinal horizontal error: median " << jsonNumber(fusion::percentile(summary.final_horizontal_m, 50.0))
-     << " m, 95th percentile " << jsonNumber(fusion::percentile(summary.final_horizontal_m, 95.0)) << " m.\n\n"
-     ;
-  const Nees nees = meanNees(runs);
+  if (!campaign) {
+    const fusion::RunResult& r = runs.front();
+    const fusion::NavError end = fusion::navError(r.nav.back(), r.truth.back());
+    const double end_h = end.position_n_m.head<2>().norm();
+    md << "\nEnd of the run (t = " << seconds(end.t_s) << " s): horizontal error " << formatSignificant(end_h, 2)
+       << " m, altitude error " << formatSignificant(-end.position_n_m.z(), 2) << " m.\n";
+    if (nees.samples > 0) {
+      md << "\nThe filter's one-sigma against this run's error: RMS error / RMS filter sigma over each window "
+            "(a consistent filter's sigma is about the RMS error on average over many runs: `montecarlo` measures "
+            "that).\n\n| window | north (m) | east (m) | altitude (m) | horizontal velocity (m/s) | vertical velocity "
+            "(m/s) | heading (deg) |\n|---|---|---|---|---|---|---|\n";
+      for (std::size_t w = 0; w < summary.windows.size(); ++w) {
+        const auto& stats = summary.windows[w];
+        const auto sigma = windowSigma(stats.window, r);
+        md << "| " << stats.window.name;
+        for (const char* k : kTable4Keys) {
+          const double rms = stats.rms.at(k), se = rms / std::sqrt(2.0 * samples[w].effective.at(k));
+          md << " | " << formatMeasured(rms, se) << " / " << formatSignificant(sigma.at(k), 2);
+        }
+        md << " |\n";
+      }
+      md << "\nFilter updates: " << r.updates.accepted << " accepted, " << r.updates.rejected_gate
+         << " rejected by the innovation gate, " << r.updates.rejected_invalid + r.updates.rejected_singular
+         << " invalid.\n";
+    } else
+      md << "\nNo filter in this run (no gnss in --sensors): the requirements are those of a hybrid solution.\n";
+    if (outage) md << outageTable(*outage, runs.size());
+    return md.str();
+  }
+  // A campaign: the final error and the consistency across runs.
+  std::vector<double> finals = summary.final_horizontal_m;
+  std::sort(finals.begin(), finals.end());
+  const double n_runs = static_cast<double>(runs.size());
+  md << "\nFinal horizontal error: median "
+     << formatMeasured(fusion::percentile(finals, 50.0), percentileStandardError(finals, 50.0, n_runs))
+     << " m, 95th percentile "
+     << formatMeasured(fusion::percentile(finals, 95.0), percentileStandardError(finals, 95.0, n_runs)) << " m.\n\n";
   if (nees.samples > 0) {
-    md << "Filter consistency: mean NEES of position, velocity and attitude " << jsonNumber(nees.mean)
-       << " over " << nees.samples << " epochs (9 expected).\n";
-    const fusion::SigmaOverRms ratios = consistencyRatios(runs);
-    md << "\nMean filter sigma over the RMS error across runs (issue 3: never below " << jsonNumber(ratios.limit)
-       << "). Statistic: sqrt(sum sigma^2 / sum RMS^2) pooled over sliding " << jsonNumber(ratios.window_s)
-       << " s windows, the smallest over the run after the first " << jsonNumber(ratios.skip_s)
+    md << "Filter consistency: mean NEES of position, velocity and attitude "
+       << formatMeasured(nees.mean, nees.standard_error)
+       << " over " << nees.samples << " epochs of " << runs.size() << " runs (9 expected).\n";
+    md << "\nMean filter sigma over the RMS error across runs (never below " << jsonNumber(ratios->limit)
+       << "). Statistic: sqrt(sum sigma^2 / sum RMS^2) pooled over sliding " << jsonNumber(ratios->window_s)
+       << " s windows, the smallest over the run after the first " << jsonNumber(ratios->skip_s)
        << " s (convergence), and the same over the whole run. Sampling noise: with " << runs.size()
        << " runs one window's RMS has about " << runs.size()
        << " degrees of freedom (the errors of a run are correlated over tens of seconds, so pooling over a window "
           "does not add many), and a filter exactly at the limit gives a window below "
-       << jsonNumber(std::round(ratios.sampling_floor * 1000.0) / 1000.0)
+       << formatMeasured(ratios->sampling_floor, 0.01)
        << " 5 % of the time; the smallest of many windows of a consistent filter can fall below the limit.\n\n"
-       << "| component | whole run | smallest " << jsonNumber(ratios.window_s) << " s window | window start (s) | |\n"
+       << "| component | whole run | smallest " << jsonNumber(ratios->window_s) << " s window | window start (s) | |\n"
        << "|---|---|---|---|---|\n";
     for (std::size_t i = 0; i < kRatioNames.size(); ++i) {
       const auto k = static_cast<Eigen::Index>(i);
-      std::snprintf(cell, sizeof cell, "| %s | %.3f | %.3f | %.1f | %s |\n", kRatioNames[i], ratios.whole_run[k],
-                    ratios.min_window[k], ratios.min_window_start_s[k],
-                    ratios.min_window[k] >= ratios.limit ? "pass" : "**fail**");
-      md << cell;
+      md << "| " << kRatioNames[i] << " | " << formatMeasured(ratios->whole_run[k], ratio_error) << " | "
+         << formatMeasured(ratios->min_window[k], ratio_error) << " | " << seconds(ratios->min_window_start_s[k]) << " | "
+         << (ratios->min_window[k] >= ratios->limit ? "pass" : "**fail**") << " |\n";
     }
-    if (const auto outage = outageSummary(s, runs)) {
-      md << "\nGNSS outage (coasting) from " << jsonNumber(outage->start_s) << " s for " << jsonNumber(outage->duration_s)
-         << " s: mean filter sigma and RMS error of position across runs, and the share of runs with the north, east "
-            "and height errors all within 3 sigma (a consistent filter: 99 %; pass from 98 %).\n\n"
-         << "| epoch | t (s) | sigma N / E / H (m) | RMS N / E / H (m) | within 3 sigma |\n|---|---|---|---|---|\n";
-      const std::array<std::string, 3> names = {"outage start", "outage end",
-                                                jsonNumber(kRecovery_s) + " s after the end"};
-      for (std::size_t p = 0; p < 3; ++p) {
-        const auto& point = outage->points[p];
-        char line[256];
-        std::snprintf(line, sizeof line, "| %s | %.1f | %.2f / %.2f / %.2f | %.2f / %.2f / %.2f | %.0f %% |\n",
-                      names[p].c_str(), point.t_s, point.sigma_m.x(), point.sigma_m.y(), point.sigma_m.z(),
-                      point.rms_m.x(), point.rms_m.y(), point.rms_m.z(), 100.0 * point.within_3sigma);
-        md << line;
-      }
+    if (outage) {
+      md << outageTable(*outage, runs.size());
       const auto& a = outage->points[0];
       const auto& b = outage->points[1];
-      md << "\nHorizontal sigma grows from " << jsonNumber(std::round(a.sigma_m.head<2>().norm() * 100.0) / 100.0)
-         << " m to " << jsonNumber(std::round(b.sigma_m.head<2>().norm() * 100.0) / 100.0)
-         << " m over the outage; recovery " << jsonNumber(kRecovery_s) << " s after it: "
-         << (outage->recovered() ? "pass" : "**fail**") << ".\n";
+      md << "\nHorizontal sigma grows from " << formatSignificant(a.sigma_m.head<2>().norm(), 3) << " m to "
+         << formatSignificant(b.sigma_m.head<2>().norm(), 3) << " m over the outage; recovery "
+         << jsonNumber(kRecovery_s) << " s after it: " << (outage->recovered() ? "pass" : "**fail**") << ".\n";
     }
   } else
-    md << "No filter in this run (no gnss in --sensors): the requirements are those of a hybrid solution.\n";
+    md << "No filter in these runs (no gnss in --sensors): the requirements are those of a hybrid solution.\n";
   return md.str();
 }
 
