@@ -12,7 +12,8 @@ add_library(hybridnav_app
   app/src/plots.cpp
   app/src/detector_params.cpp
   app/src/eval_command.cpp
-  app/src/detect_command.cpp)
+  app/src/detect_command.cpp
+  app/src/export_command.cpp)
 add_library(hybridnav::app ALIAS hybridnav_app)
 target_include_directories(hybridnav_app PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/app/include)
 target_link_libraries(hybridnav_app PUBLIC hybridnav::fusion hybridnav::vision yaml-cpp)

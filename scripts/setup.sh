@@ -9,7 +9,7 @@ packages=(build-essential cmake ccache pkg-config
           libeigen3-dev libgeographiclib-dev libyaml-cpp-dev
           catch2 libbenchmark-dev
           libopencv-dev libvtk9-dev libosmesa6-dev libegl-dev libgl-dev libegl-mesa0 libgl1-mesa-dri
-          python3)
+          python3 gdal-bin)
 missing=()
 for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")

@@ -15,6 +15,7 @@
 #include "hybridnav/app/arguments.hpp"
 #include "hybridnav/app/config.hpp"
 #include "hybridnav/app/detector_commands.hpp"
+#include "hybridnav/app/export_command.hpp"
 #include "hybridnav/app/plots.hpp"
 #include "hybridnav/app/render_command.hpp"
 #include "hybridnav/app/report.hpp"
@@ -230,7 +231,8 @@ std::string programUsage() {
          "  render     offscreen approach images (PNG) and their ground-truth corners\n"
          "  detect     runway corners of one image (JSON on stdout)\n"
          "  eval-detector  detector statistics on a rendered sequence against its ground truth\n"
-         "  tune       grid search of the detector parameters on rendered sequences\n";
+         "  tune       grid search of the detector parameters on rendered sequences\n"
+         "  export     tracks as KML or GeoJSON, rendered sequences as COCO keypoints or LARD labels\n";
 }
 
 int runCommand(const std::string& command, const std::vector<std::string>& args) {
@@ -242,6 +244,7 @@ int runCommand(const std::string& command, const std::vector<std::string>& args)
     if (command == "detect") return detectCommand(args);
     if (command == "eval-detector") return evalDetectorCommand(args);
     if (command == "tune") return tuneCommand(args);
+    if (command == "export") return exportCommand(args);
     std::cerr << "hybridnav: unknown command '" << command << "'\n" << programUsage();
     return 2;
   } catch (const ConfigError& e) {
