@@ -21,15 +21,13 @@ set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
 set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 
 include(cmake/hybridnav_options.cmake)
+include(cmake/hybridnav_install.cmake)
 
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
-list(APPEND CMAKE_MODULE_PATH /usr/share/cmake/geographiclib)
+set(HYBRIDNAV_GEOGRAPHICLIB_MODULE_DIR /usr/share/cmake/geographiclib)
+list(APPEND CMAKE_MODULE_PATH ${HYBRIDNAV_GEOGRAPHICLIB_MODULE_DIR})
 find_package(GeographicLib REQUIRED)
-if(NOT TARGET GeographicLib::GeographicLib)
-  add_library(GeographicLib::GeographicLib INTERFACE IMPORTED)
-  target_include_directories(GeographicLib::GeographicLib INTERFACE ${GeographicLib_INCLUDE_DIRS})
-  target_link_libraries(GeographicLib::GeographicLib INTERFACE ${GeographicLib_LIBRARIES})
-endif()
+include(cmake/hybridnav_geographiclib_target.cmake)
 
 add_subdirectory(geometry)
 add_subdirectory(fusion)
@@ -41,6 +39,16 @@ if(HYBRIDNAV_BUILD_PROGRAM)
   find_package(yaml-cpp REQUIRED)
   add_subdirectory(samples)
 endif()
+# `cmake --install build --prefix P`: see docs/development.md.
+hybridnav_install_package()
+
+# `cpack -G DEB` in build/: a .deb of the installed tree.
+set(CPACK_PACKAGE_NAME hybridnav)
+set(CPACK_PACKAGE_CONTACT "hybridnav developers")
+set(CPACK_PACKAGE_DESCRIPTION_SUMMARY "Vision-aided navigation on approach and landing: INS/GNSS EKF, renderer, runway detector")
+set(CPACK_DEBIAN_FILE_NAME DEB-DEFAULT)
+set(CPACK_DEBIAN_PACKAGE_SHLIBDEPS ON)
+include(CPack)
 
 if(HYBRIDNAV_BUILD_TESTS)
   enable_testing()

@@ -24,5 +24,6 @@ endif()
 # Common settings for every project target.
 function(hybridnav_target_defaults target)
   target_compile_features(${target} PUBLIC cxx_std_20)
-  target_link_libraries(${target} PRIVATE hybridnav::warnings hybridnav::sanitizers)
+  # Build settings only: an installed library does not carry them to its users.
+  target_link_libraries(${target} PRIVATE $<BUILD_INTERFACE:hybridnav::warnings> $<BUILD_INTERFACE:hybridnav::sanitizers>)
 endfunction()

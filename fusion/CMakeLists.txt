@@ -16,9 +16,11 @@ add_library(hybridnav_fusion
   src/pseudorange_model.cpp
   src/hybrid_filter.cpp)
 add_library(hybridnav::fusion ALIAS hybridnav_fusion)
-target_include_directories(hybridnav_fusion PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_include_directories(hybridnav_fusion PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+                                                $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 find_package(Threads REQUIRED)
 target_link_libraries(hybridnav_fusion
   PUBLIC hybridnav::geometry Eigen3::Eigen
   PRIVATE GeographicLib::GeographicLib Threads::Threads)
 hybridnav_target_defaults(hybridnav_fusion)
+hybridnav_install_area(hybridnav_fusion fusion ${CMAKE_CURRENT_SOURCE_DIR}/include)

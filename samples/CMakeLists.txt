@@ -15,10 +15,12 @@ add_library(hybridnav_app
   app/src/detect_command.cpp
   app/src/export_command.cpp)
 add_library(hybridnav::app ALIAS hybridnav_app)
-target_include_directories(hybridnav_app PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/app/include)
+target_include_directories(hybridnav_app PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/app/include>
+                                             $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_link_libraries(hybridnav_app PUBLIC hybridnav::fusion hybridnav::vision yaml-cpp)
 target_compile_definitions(hybridnav_app PRIVATE HYBRIDNAV_SOURCE_ASSETS="${PROJECT_SOURCE_DIR}/assets")
 hybridnav_target_defaults(hybridnav_app)
+hybridnav_install_area(hybridnav_app app ${CMAKE_CURRENT_SOURCE_DIR}/app/include)
 # `hybridnav render` (render_command.cpp) when the renderer is built.
 if(TARGET hybridnav::render)
   find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs)
@@ -31,3 +33,9 @@ endif()
 add_executable(hybridnav hybridnav/main.cpp)
 target_link_libraries(hybridnav PRIVATE hybridnav::app)
 hybridnav_target_defaults(hybridnav)
+# The version and commit for --version; where an installed program finds its
+# assets (main.cpp): the data folder relative to the program's own folder.
+file(RELATIVE_PATH hybridnav_assets_from_bin "${CMAKE_INSTALL_FULL_BINDIR}"
+     "${CMAKE_INSTALL_FULL_DATADIR}/hybridnav/assets")
+target_compile_definitions(hybridnav PRIVATE HYBRIDNAV_ASSETS_FROM_BIN="${hybridnav_assets_from_bin}")
+install(TARGETS hybridnav RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
