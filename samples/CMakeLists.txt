@@ -33,9 +33,17 @@ endif()
 add_executable(hybridnav hybridnav/main.cpp)
 target_link_libraries(hybridnav PRIVATE hybridnav::app)
 hybridnav_target_defaults(hybridnav)
-# The version and commit for --version; where an installed program finds its
-# assets (main.cpp): the data folder relative to the program's own folder.
+# Where an installed program finds its assets (main.cpp): the data folder
+# relative to the program's own folder; the version and commit of --version.
 file(RELATIVE_PATH hybridnav_assets_from_bin "${CMAKE_INSTALL_FULL_BINDIR}"
      "${CMAKE_INSTALL_FULL_DATADIR}/hybridnav/assets")
 target_compile_definitions(hybridnav PRIVATE HYBRIDNAV_ASSETS_FROM_BIN="${hybridnav_assets_from_bin}")
+set(hybridnav_version_header ${CMAKE_CURRENT_BINARY_DIR}/generated/hybridnav_version.hpp)
+add_custom_target(hybridnav_version
+  COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${PROJECT_SOURCE_DIR} -DOUTPUT=${hybridnav_version_header}
+          -DVERSION=${PROJECT_VERSION} -P ${PROJECT_SOURCE_DIR}/cmake/hybridnav_version.cmake
+  BYPRODUCTS ${hybridnav_version_header}
+  COMMENT "hybridnav version and commit")
+add_dependencies(hybridnav hybridnav_version)
+target_include_directories(hybridnav PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)
 install(TARGETS hybridnav RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "hybridnav/app/commands.hpp"
+#include "hybridnav_version.hpp"
 
 namespace {
 
@@ -27,6 +28,10 @@ void useInstalledAssets() {
 
 int main(int argc, char** argv) {
   useInstalledAssets();
+  if (argc >= 2 && (std::string(argv[1]) == "--version" || std::string(argv[1]) == "-V")) {
+    std::cout << "hybridnav " << HYBRIDNAV_VERSION << " (commit " << HYBRIDNAV_COMMIT << ")\n";
+    return 0;
+  }
   if (argc < 2 || std::string(argv[1]) == "--help" || std::string(argv[1]) == "-h") {
     std::cout << hybridnav::app::programUsage();
     return argc < 2 ? 2 : 0;

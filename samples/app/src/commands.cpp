@@ -223,16 +223,18 @@ int simulateRunOrMonteCarlo(const std::vector<std::string>& args, Mode mode) {
 }  // namespace
 
 std::string programUsage() {
-  return "usage: hybridnav <command> [options]   (hybridnav <command> --help for details)\n"
+  return "usage: hybridnav <command> [options]   (hybridnav <command> --help for its options)\n"
          "commands:\n"
-         "  simulate   trajectory truth and raw sensor files\n"
-         "  run        one navigation run: the INS aided by GNSS and baro through the EKF (or free inertial)\n"
-         "  montecarlo N runs with new seeds in parallel, thesis-style statistics\n"
-         "  render     offscreen approach images (PNG) and their ground-truth corners\n"
-         "  detect     runway corners of one image (JSON on stdout)\n"
+         "  simulate       trajectory truth and raw sensor files (IMU, baro, GNSS)\n"
+         "  run            one navigation run: the INS aided by GNSS and baro through the EKF (or free inertial)\n"
+         "  montecarlo     N runs with new seeds in parallel, thesis-style statistics per flight phase\n"
+         "  render         offscreen approach images (PNG) and their ground-truth corners\n"
+         "  detect         runway corners of one image (JSON on stdout)\n"
          "  eval-detector  detector statistics on a rendered sequence against its ground truth\n"
-         "  tune       grid search of the detector parameters on rendered sequences\n"
-         "  export     tracks as KML or GeoJSON, rendered sequences as COCO keypoints or LARD labels\n";
+         "  tune           grid search of the detector parameters on rendered sequences\n"
+         "  export         tracks as KML or GeoJSON, rendered sequences as COCO keypoints or LARD labels\n"
+         "  --version      the version and the git commit it was built from\n"
+         "  --help         this list\n";
 }
 
 int runCommand(const std::string& command, const std::vector<std::string>& args) {
