@@ -14,6 +14,11 @@ add_library(hybridnav_fusion
   src/error_dynamics.cpp
   src/ekf.cpp
   src/pseudorange_model.cpp
+  src/wheel_speed.cpp
+  src/video_model.cpp
+  src/video_source.cpp
+  src/measurement.cpp
+  src/simulated_sources.cpp
   src/hybrid_filter.cpp)
 add_library(hybridnav::fusion ALIAS hybridnav_fusion)
 target_include_directories(hybridnav_fusion PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>

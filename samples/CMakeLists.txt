@@ -6,6 +6,7 @@ add_library(hybridnav_app
   app/src/results.cpp
   app/src/commands.cpp
   app/src/report.cpp
+  app/src/sensor_report.cpp
   app/src/arguments.cpp
   app/src/camera_loader.cpp
   app/src/render_command.cpp

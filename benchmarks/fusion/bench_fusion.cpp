@@ -111,7 +111,6 @@ void BM_FilterEpoch(benchmark::State& state) {
   sigma[idx::kCd] = 3.0;
   FilterConfig config;
   config.noise = ProcessNoiseConfig::fromImuSpec(ImuErrorSpec::forClass(ImuClass::A));
-  config.noise.pseudorange_bias_sigma_m = 1.0;
   config.noise.baro_noise_sigma_m = 5.0;
   config.gate.enabled = false;  // every update costs the same
   const Filter initial(Eigen::VectorXd::Zero(idx::kFixedSize), sigma.cwiseAbs2().asDiagonal(), config);
@@ -127,13 +126,14 @@ void BM_FilterEpoch(benchmark::State& state) {
     id.prn = static_cast<int>(100 + i);
     ids.push_back(id);
     models[i].ephemeris.id = id;
-    filter.addSatellite(id, 1.0);
+    filter.addBlock({satelliteBlockName(id), Eigen::VectorXd::Zero(1), Eigen::VectorXd::Ones(1), 1800.0,
+                     Eigen::VectorXd::Ones(1)});
   }
   const Filter start = filter;
   long epochs = 0;
   for (auto _ : state) {
     for (int k = 0; k < predictions; ++k) filter.predict(1.0 / predictions, input);
-    for (const auto& m : models) benchmark::DoNotOptimize(filter.update(m, nav));
+    for (const auto& m : models) benchmark::DoNotOptimize(filter.update("gnss", filter.time_s(), m, nav));
     if (++epochs % 600 == 0) {  // keep P from collapsing over long runs
       state.PauseTiming();
       filter = start;

@@ -12,10 +12,29 @@
 
 namespace hybridnav::fusion {
 
-std::optional<Eigen::Index> StateLayout::satelliteIndex(const gnss::SatelliteId& id) const {
-  const auto it = std::find(satellites_.begin(), satellites_.end(), id);
-  if (it == satellites_.end()) return std::nullopt;
-  return idx::kFixedSize + static_cast<Eigen::Index>(it - satellites_.begin());
+std::optional<Slice> StateLayout::block(std::string_view name) const {
+  for (const Block& b : blocks_)
+    if (b.name == name) return b.slice;
+  return std::nullopt;
+}
+
+void appendColumns(std::vector<Eigen::Index>& columns, Slice slice) {
+  for (Eigen::Index i = slice.start; i < slice.end(); ++i) columns.push_back(i);
+}
+
+void BlockSpec::validate() const {
+  const auto fail = [&](const std::string& what) {
+    throw std::invalid_argument("state block '" + name + "': " + what);
+  };
+  if (name.empty()) throw std::invalid_argument("state block: empty name");
+  const Eigen::Index n = x0.size();
+  if (n < 1 || sigma0.size() != n) fail("x0 and sigma0 must have the same size >= 1");
+  if (!x0.allFinite()) fail("non-finite initial value");
+  if (!(sigma0.array() > 0.0).all() || !sigma0.allFinite()) fail("initial sigmas must be finite and > 0");
+  if (!(tau_s > 0.0)) fail("correlation time must be > 0 s (infinity: random constant)");
+  if (std::isfinite(tau_s) &&
+      (stationary_sigma.size() != n || !stationary_sigma.allFinite() || (stationary_sigma.array() < 0.0).any()))
+    fail("a Gauss-Markov block needs a finite stationary sigma >= 0 per state");
 }
 
 const char* updateStatusName(UpdateStatus status) {
@@ -28,6 +47,8 @@ const char* updateStatusName(UpdateStatus status) {
       return "rejected_invalid";
     case UpdateStatus::RejectedSingular:
       return "rejected_singular";
+    case UpdateStatus::RejectedLate:
+      return "rejected_late";
   }
   return "unknown";
 }
@@ -152,6 +173,8 @@ UpdateResult ekfUpdate(Eigen::VectorXd& x, Eigen::MatrixXd& P, const Linearizati
     result.status = UpdateStatus::RejectedSingular;
     return result;
   }
+  result.innovation = lin.residual;
+  result.S = S;
   result.nis = lin.residual.dot(llt.solve(lin.residual));
   if (!std::isfinite(result.nis)) {
     result.status = UpdateStatus::RejectedInvalid;
@@ -172,9 +195,44 @@ UpdateResult ekfUpdate(Eigen::VectorXd& x, Eigen::MatrixXd& P, const Linearizati
   return result;
 }
 
-Filter::Filter(const Eigen::VectorXd& x0, const Eigen::MatrixXd& P0, const FilterConfig& config)
-    : config_(config), x_(x0), P_(P0) {
+void SensorStatistics::add(const UpdateResult& result) {
+  switch (result.status) {
+    case UpdateStatus::Accepted:
+      ++accepted;
+      nis_sum += result.nis;
+      dof_sum += static_cast<std::uint64_t>(result.dof);
+      if (result.nis > chiSquareQuantile(0.95, result.dof)) ++nis_above_95;
+      break;
+    case UpdateStatus::RejectedByGate:
+      ++rejected_gate;
+      break;
+    case UpdateStatus::RejectedInvalid:
+      ++rejected_invalid;
+      break;
+    case UpdateStatus::RejectedSingular:
+      ++rejected_singular;
+      break;
+    case UpdateStatus::RejectedLate:
+      ++rejected_late;
+      break;
+  }
+}
+
+void SensorStatistics::merge(const SensorStatistics& other) {
+  accepted += other.accepted;
+  rejected_gate += other.rejected_gate;
+  rejected_invalid += other.rejected_invalid;
+  rejected_singular += other.rejected_singular;
+  rejected_late += other.rejected_late;
+  nis_sum += other.nis_sum;
+  dof_sum += other.dof_sum;
+  nis_above_95 += other.nis_above_95;
+}
+
+Filter::Filter(const Eigen::VectorXd& x0, const Eigen::MatrixXd& P0, const FilterConfig& config, double t0_s)
+    : config_(config), x_(x0), P_(P0), t_s_(t0_s) {
   config_.validate();
+  if (!std::isfinite(t0_s)) throw std::invalid_argument("Filter: non-finite start time");
   if (x0.size() != idx::kFixedSize || P0.rows() != idx::kFixedSize || P0.cols() != idx::kFixedSize) {
     throw std::invalid_argument("Filter: x0 and P0 must have the " + std::to_string(idx::kFixedSize) + " fixed states");
   }
@@ -188,85 +246,84 @@ Filter::Filter(const Eigen::VectorXd& x0, const Eigen::MatrixXd& P0, const Filte
   }
 }
 
-void Filter::addSatellite(const gnss::SatelliteId& id, double sigma_m, double bias_m,
-                          std::optional<double> stationary_sigma_m) {
-  if (layout_.satelliteIndex(id)) throw std::invalid_argument("Filter: satellite " + id.str() + " already has a state");
-  const double stationary = stationary_sigma_m.value_or(config_.noise.pseudorange_bias_sigma_m);
-  if (!(sigma_m > 0.0 && std::isfinite(sigma_m)) || !std::isfinite(bias_m) ||
-      !(stationary >= 0.0 && std::isfinite(stationary))) {
-    throw std::invalid_argument("Filter: satellite " + id.str() + " bias sigma must be finite and > 0");
-  }
+void Filter::addBlock(const BlockSpec& spec) {
+  spec.validate();
+  if (layout_.block(spec.name)) throw std::invalid_argument("Filter: state block '" + spec.name + "' already exists");
   const Eigen::Index n = x_.size();
-  x_.conservativeResize(n + 1);
-  x_[n] = bias_m;
-  P_.conservativeResize(n + 1, n + 1);
-  P_.row(n).setZero();
-  P_.col(n).setZero();
-  P_(n, n) = sigma_m * sigma_m;
-  layout_.satellites_.push_back(id);
-  bias_stationary_sigma_m_.push_back(stationary);
+  const Eigen::Index m = spec.x0.size();
+  x_.conservativeResize(n + m);
+  x_.tail(m) = spec.x0;
+  P_.conservativeResize(n + m, n + m);
+  P_.bottomRows(m).setZero();
+  P_.rightCols(m).setZero();
+  P_.bottomRightCorner(m, m).diagonal() = spec.sigma0.cwiseAbs2();
+  StateLayout::Block block;
+  block.name = spec.name;
+  block.slice = {n, m};
+  block.tau_s = spec.tau_s;
+  block.stationary_sigma = std::isfinite(spec.tau_s) ? spec.stationary_sigma : Eigen::VectorXd::Zero(m);
+  layout_.blocks_.push_back(std::move(block));
 }
 
-bool Filter::removeSatellite(const gnss::SatelliteId& id) {
-  const auto index = layout_.satelliteIndex(id);
-  if (!index) return false;
-  const Eigen::Index i = *index;
+bool Filter::removeBlock(std::string_view name) {
+  auto it = std::find_if(layout_.blocks_.begin(), layout_.blocks_.end(),
+                         [&](const StateLayout::Block& b) { return b.name == name; });
+  if (it == layout_.blocks_.end()) return false;
+  const Eigen::Index i = it->slice.start;
+  const Eigen::Index m = it->slice.size;
   const Eigen::Index n = x_.size();
-  const Eigen::Index tail = n - i - 1;
-  // Shift the trailing rows/columns up and left over the removed one.
+  const Eigen::Index tail = n - i - m;
+  // Shift the trailing rows/columns up and left over the removed ones.
   x_.segment(i, tail) = x_.tail(tail).eval();
   P_.block(i, 0, tail, n) = P_.bottomRows(tail).eval();
   P_.block(0, i, n, tail) = P_.rightCols(tail).eval();
-  x_.conservativeResize(n - 1);
-  P_.conservativeResize(n - 1, n - 1);
-  layout_.satellites_.erase(layout_.satellites_.begin() + (i - idx::kFixedSize));
-  bias_stationary_sigma_m_.erase(bias_stationary_sigma_m_.begin() + (i - idx::kFixedSize));
+  x_.conservativeResize(n - m);
+  P_.conservativeResize(n - m, n - m);
+  for (auto later = layout_.blocks_.erase(it); later != layout_.blocks_.end(); ++later) later->slice.start -= m;
   return true;
 }
 
 void Filter::predict(double dt_s, const ErrorDynamicsInput& input) {
   if (!(dt_s >= 0.0 && std::isfinite(dt_s))) throw std::invalid_argument("Filter::predict: dt must be finite and >= 0");
   if (dt_s == 0.0) return;
-  // The satellite biases are decoupled from every other state in F (they
-  // enter the measurements only), so Phi = blockdiag(Phi_f, a I) and Q_d =
-  // blockdiag(Q_f, q I): the fixed block is discretised (18 x 18) and the
-  // Gauss-Markov biases exactly, a = e^{-dt/tau}, q_i = sigma_i^2 (1 - a^2).
+  // The blocks are decoupled from every other state in F (they enter the
+  // measurements only), so Phi = blockdiag(Phi_f, diag(a)) and Q_d =
+  // blockdiag(Q_f, diag(q)): the fixed block is discretised (18 x 18) and
+  // each Gauss-Markov state exactly, a = e^{-dt/tau}, q = sigma^2 (1 - a^2).
   const Eigen::Index nf = idx::kFixedSize;
   const Eigen::Index ns = x_.size() - nf;
-  const DiscreteModel d =
-      discretise(errorDynamicsMatrix(input, config_.noise, nf), continuousProcessNoise(input, config_.noise, nf), dt_s);
-  const double tau = config_.noise.pseudorange_bias_tau_s;
-  const double a = std::isinf(tau) ? 1.0 : std::exp(-dt_s / tau);
-  const double growth = std::isinf(tau) ? 0.0 : 1.0 - a * a;
-  x_.head(nf) = (d.Phi * x_.head(nf)).eval();
-  x_.tail(ns) *= a;
-  P_.topLeftCorner(nf, nf) = d.Phi * P_.topLeftCorner(nf, nf) * d.Phi.transpose() + d.Qd;
-  P_.topRightCorner(nf, ns) = (d.Phi * P_.topRightCorner(nf, ns) * a).eval();
-  P_.bottomLeftCorner(ns, nf) = P_.topRightCorner(nf, ns).transpose();
-  P_.bottomRightCorner(ns, ns) *= a * a;
-  for (Eigen::Index i = 0; i < ns; ++i) {
-    const double sigma = bias_stationary_sigma_m_[static_cast<std::size_t>(i)];
-    P_(nf + i, nf + i) += sigma * sigma * growth;
+  const DiscreteModel d = discretise(errorDynamicsMatrix(input, config_.noise), continuousProcessNoise(input, config_.noise), dt_s);
+  Eigen::VectorXd a = Eigen::VectorXd::Ones(ns);
+  Eigen::VectorXd q = Eigen::VectorXd::Zero(ns);
+  for (const StateLayout::Block& b : layout_.blocks()) {
+    if (std::isinf(b.tau_s)) continue;
+    const double decay = std::exp(-dt_s / b.tau_s);
+    a.segment(b.slice.start - nf, b.slice.size).setConstant(decay);
+    q.segment(b.slice.start - nf, b.slice.size) = b.stationary_sigma.cwiseAbs2() * (1.0 - decay * decay);
   }
+  x_.head(nf) = (d.Phi * x_.head(nf)).eval();
+  x_.tail(ns) = x_.tail(ns).cwiseProduct(a);
+  P_.topLeftCorner(nf, nf) = d.Phi * P_.topLeftCorner(nf, nf) * d.Phi.transpose() + d.Qd;
+  P_.topRightCorner(nf, ns) = (d.Phi * P_.topRightCorner(nf, ns) * a.asDiagonal()).eval();
+  P_.bottomLeftCorner(ns, nf) = P_.topRightCorner(nf, ns).transpose();
+  P_.bottomRightCorner(ns, ns) = (a.asDiagonal() * P_.bottomRightCorner(ns, ns) * a.asDiagonal()).eval();
+  P_.bottomRightCorner(ns, ns).diagonal() += q;
   P_ = 0.5 * (P_ + P_.transpose()).eval();
+  t_s_ += dt_s;
 }
 
-UpdateResult Filter::update(const Linearization& lin) {
-  const UpdateResult r = ekfUpdate(x_, P_, lin, config_.gate);
-  switch (r.status) {
-    case UpdateStatus::Accepted:
-      ++counts_.accepted;
-      break;
-    case UpdateStatus::RejectedByGate:
-      ++counts_.rejected_gate;
-      break;
-    case UpdateStatus::RejectedInvalid:
-      ++counts_.rejected_invalid;
-      break;
-    case UpdateStatus::RejectedSingular:
-      ++counts_.rejected_singular;
-      break;
-  }
+UpdateResult Filter::refuseLate(const std::string& sensor) {
+  UpdateResult r;
+  r.status = UpdateStatus::RejectedLate;
+  statistics_[sensor].add(r);
+  return r;
+}
+
+UpdateResult Filter::update(const std::string& sensor, double t_s, const Linearization& lin,
+                            const std::optional<GateConfig>& gate) {
+  if (late(t_s)) return refuseLate(sensor);
+  const UpdateResult r = ekfUpdate(x_, P_, lin, gate.value_or(config_.gate));
+  statistics_[sensor].add(r);
   return r;
 }
 

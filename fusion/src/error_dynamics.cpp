@@ -104,7 +104,6 @@ void ProcessNoiseConfig::validate() const {
   requireNonNegative("filter.accel_noise_density", accel_noise_density);
   requireNonNegative("filter.gyro_bias_sigma", gyro_bias_sigma_radps);
   requireNonNegative("filter.accel_bias_sigma", accel_bias_sigma_mps2);
-  requireNonNegative("filter.pseudorange_bias_sigma_m", pseudorange_bias_sigma_m);
   requireNonNegative("filter.baro_noise_sigma_m", baro_noise_sigma_m);
   requireNonNegative("filter.position_angle_noise_density", position_angle_noise_density);
   requireNonNegative("imu.gyro.scale_factor", gyro_scale_factor);
@@ -113,13 +112,12 @@ void ProcessNoiseConfig::validate() const {
     failKey("filter.scale_misalignment_angle_deg", scale_misalignment_angle_rad, "a finite angle >= 0 (0: off)");
   requireTau("filter.gyro_bias_tau_s", gyro_bias_tau_s);
   requireTau("filter.accel_bias_tau_s", accel_bias_tau_s);
-  requireTau("filter.pseudorange_bias_tau_s", pseudorange_bias_tau_s);
   if (!(baro_period_s > 0.0 && std::isfinite(baro_period_s))) failKey("filter.baro_period_s", baro_period_s, "> 0 s");
   clock.validate();
 }
 
-Eigen::MatrixXd errorDynamicsMatrix(const ErrorDynamicsInput& input, const ProcessNoiseConfig& noise, Eigen::Index n) {
-  if (n < idx::kFixedSize) throw std::invalid_argument("error state smaller than the fixed states");
+Eigen::MatrixXd errorDynamicsMatrix(const ErrorDynamicsInput& input, const ProcessNoiseConfig& noise) {
+  const Eigen::Index n = idx::kFixedSize;
   const FrameTerms t = frameTerms(input);
   const Eigen::Vector3d& v = input.nav.v_w;
   const Eigen::Matrix3d v_x = skew(v);
@@ -156,17 +154,15 @@ Eigen::MatrixXd errorDynamicsMatrix(const ErrorDynamicsInput& input, const Proce
     F(idx::kVz, idx::kH) += input.baro_loop->k2();
     F(idx::kVz, idx::kAB) = 1.0;
   }
-  // Sensor biases (thesis eq. 5.28), clock (eq. 5.29), pseudorange biases (eq. 5.30).
+  // Sensor biases (thesis eq. 5.28), clock (eq. 5.29).
   sub(F, idx::kGyroBias, idx::kGyroBias).diagonal().setConstant(gmRate(noise.gyro_bias_tau_s));
   sub(F, idx::kAccelBias, idx::kAccelBias).diagonal().setConstant(gmRate(noise.accel_bias_tau_s));
   F(idx::kCb, idx::kCd) = 1.0;
-  for (Eigen::Index i = idx::kFixedSize; i < n; ++i) F(i, i) = gmRate(noise.pseudorange_bias_tau_s);
   return F;
 }
 
-Eigen::MatrixXd continuousProcessNoise(const ErrorDynamicsInput& input, const ProcessNoiseConfig& noise,
-                                       Eigen::Index n) {
-  if (n < idx::kFixedSize) throw std::invalid_argument("error state smaller than the fixed states");
+Eigen::MatrixXd continuousProcessNoise(const ErrorDynamicsInput& input, const ProcessNoiseConfig& noise) {
+  const Eigen::Index n = idx::kFixedSize;
   Eigen::MatrixXd Q = Eigen::MatrixXd::Zero(n, n);
   // Thesis 5.4.2. White sensor noise enters through C_b2w, which leaves an
   // isotropic density isotropic: C q I C^T = q I.
@@ -195,8 +191,6 @@ Eigen::MatrixXd continuousProcessNoise(const ErrorDynamicsInput& input, const Pr
   const double c2 = gnss::kSpeedOfLight_mps * gnss::kSpeedOfLight_mps;
   Q(idx::kCb, idx::kCb) = 0.5 * noise.clock.h0_s * c2;
   Q(idx::kCd, idx::kCd) = 2.0 * M_PI * M_PI * noise.clock.h_minus2_per_s * c2;
-  for (Eigen::Index i = idx::kFixedSize; i < n; ++i)
-    Q(i, i) = gmDensity(noise.pseudorange_bias_sigma_m, noise.pseudorange_bias_tau_s);
   // Baro altimeter noise drives the loop through its three gains: the loop
   // error is dh - e_baro, so G_baro = (K1, -K3, -K2) on (dh, da_B, dv_z).
   if (input.baro_loop) {
@@ -212,24 +206,40 @@ Eigen::MatrixXd continuousProcessNoise(const ErrorDynamicsInput& input, const Pr
 DiscreteModel discretise(const Eigen::MatrixXd& F, const Eigen::MatrixXd& Qc, double dt_s) {
   if (!(dt_s >= 0.0 && std::isfinite(dt_s))) throw std::invalid_argument("discretise: dt must be finite and >= 0");
   const Eigen::Index n = F.rows();
-  // Phi = sum_k (F dt)^k / k!, and the Van Loan integral
-  // Q_d = int_0^dt e^{F s} Q_c e^{F^T s} ds = sum_k M_k dt^(k+1) / (k+1)!
+  // Scaling by the fastest decay on the diagonal (a short correlation time):
+  // the other couplings of this F are chains (position <- velocity <-
+  // attitude <- bias) whose eigenvalues are the Schuler, earth and baro-loop
+  // rates, slow against 1/dt, which the series captures exactly to its order.
+  const double norm = F.diagonal().cwiseAbs().maxCoeff() * dt_s;
+  int doublings = 0;
+  while (norm / std::ldexp(1.0, doublings) > 0.25 && doublings < 60) ++doublings;
+  const double h = std::ldexp(dt_s, -doublings);
+  // Squaring multiplies the series' relative error by 2^doublings: when it
+  // scales, the series goes to order 12 (error 2e-18 at |F h| = 1/4).
+  const int order = doublings > 0 ? 12 : kDiscretisationOrder;
+  // Phi = sum_k (F h)^k / k!, and the Van Loan integral
+  // Q_d = int_0^h e^{F s} Q_c e^{F^T s} ds = sum_k M_k h^(k+1) / (k+1)!
   // with M_0 = Q_c, M_(k+1) = F M_k + M_k F^T (the k-th derivative of the
   // integrand at s = 0). Order 4 reaches the chains of four couplings
   // (position <- velocity <- attitude <- gyro bias) within one step.
   DiscreteModel d;
   d.Phi = Eigen::MatrixXd::Identity(n, n);
-  d.Qd = Qc * dt_s;
+  d.Qd = Qc * h;
   Eigen::MatrixXd power = Eigen::MatrixXd::Identity(n, n);
   Eigen::MatrixXd m = Qc;
-  double factor = dt_s;  // dt^(k+1) / (k+1)!
-  for (int k = 1; k <= kDiscretisationOrder; ++k) {
-    power = (power * F * (dt_s / k)).eval();
+  double factor = h;  // h^(k+1) / (k+1)!
+  for (int k = 1; k <= order; ++k) {
+    power = (power * F * (h / k)).eval();
     d.Phi += power;
     const Eigen::MatrixXd fm = F * m;
     m = fm + fm.transpose();
-    factor *= dt_s / (k + 1);
+    factor *= h / (k + 1);
     d.Qd += m * factor;
+  }
+  // Squaring: over [0, 2h] the noise of the first half is carried by Phi(h).
+  for (int k = 0; k < doublings; ++k) {
+    d.Qd = (d.Phi * d.Qd * d.Phi.transpose() + d.Qd).eval();
+    d.Phi = (d.Phi * d.Phi).eval();
   }
   d.Qd = 0.5 * (d.Qd + d.Qd.transpose()).eval();
   return d;

@@ -4,14 +4,11 @@
 #include <cmath>
 
 #include "hybridnav/fusion/error_state.hpp"
-#include "hybridnav/fusion/pseudorange_model.hpp"
 #include "hybridnav/fusion/simulation.hpp"
 #include "hybridnav/geometry/rotation.hpp"
 
 namespace hybridnav::fusion {
 namespace {
-
-constexpr double kSpeedOfLight_mps = 299792458.0;
 
 ProcessNoiseConfig processNoise(const Scenario& s, bool baro_loop) {
   ProcessNoiseConfig noise = ProcessNoiseConfig::fromImuSpec(s.imu);
@@ -22,11 +19,6 @@ ProcessNoiseConfig processNoise(const Scenario& s, bool baro_loop) {
   noise.accel_bias_sigma_mps2 = std::hypot(s.imu.accel.bias_repeatability, s.imu.accel.bias_instability);
   noise.scale_misalignment_angle_rad = s.filter_scale_misalignment_angle_rad;
   noise.clock = s.gnss.simulator.clock;
-  // Satellite biases: ephemeris/clock, ionosphere and troposphere (thesis
-  // 3.2.2: 3600, 1800 and 1800 s) as one Gauss-Markov process of 1800 s;
-  // the stationary sigma is set per satellite (update()), this is the default.
-  noise.pseudorange_bias_sigma_m = 1.0;
-  noise.pseudorange_bias_tau_s = s.gnss.simulator.errors.tropo_tau_s;
   if (baro_loop) {
     noise.baro_noise_sigma_m = s.baro.noise_sigma_m;
     noise.baro_period_s = 1.0 / s.baro.rate_hz;
@@ -57,36 +49,27 @@ Eigen::MatrixXd initialCovariance(const Scenario& s, const InsState& nav) {
   const double g = earth::kStandardGravity_mps2;
   seg(sigma, idx::kAccelBias) << std::hypot(accel_bias, s.imu.accel.misalignment_rad * g),
       std::hypot(accel_bias, s.imu.accel.misalignment_rad * g), std::hypot(accel_bias, s.imu.accel.scale_factor * g);
-  sigma[idx::kCb] = s.gnss.simulator.clock.initial_bias_sigma_s * kSpeedOfLight_mps;
-  sigma[idx::kCd] = s.gnss.simulator.clock.initial_drift_sigma * kSpeedOfLight_mps;
+  sigma[idx::kCb] = s.gnss.simulator.clock.initial_bias_sigma_s * gnss::kSpeedOfLight_mps;
+  sigma[idx::kCd] = s.gnss.simulator.clock.initial_drift_sigma * gnss::kSpeedOfLight_mps;
   sigma = sigma.cwiseMax(1e-12);
   return sigma.cwiseAbs2().asDiagonal();
 }
 
-/// Variance factor (1 + a) / (1 - a) of the white sequence with the zero-frequency
-/// power of a sampled first-order Gauss-Markov process of lag-one correlation a.
-double correlatedNoiseFactor(double a) { return (1.0 + a) / (1.0 - a); }
-
-FilterConfig filterConfig(const Scenario& s, bool baro_loop) {
-  FilterConfig c;
-  c.noise = processNoise(s, baro_loop);
-  return c;
-}
-
 }  // namespace
 
-HybridFilter::HybridFilter(const Scenario& scenario, const InsState& initial, bool baro_loop,
-                           std::vector<gnss::KeplerEphemeris> ephemerides)
-    : scenario_(scenario),
-      closed_loop_(scenario.filter_closed_loop),
-      baro_loop_(baro_loop ? std::optional<BaroLoopConfig>(scenario.baro_loop) : std::nullopt),
-      filter_(Eigen::VectorXd::Zero(idx::kFixedSize), initialCovariance(scenario, initial),
-              filterConfig(scenario, baro_loop)),
-      error_model_(scenario.gnss.simulator.mode, scenario.gnss.simulator.errors),
-      mp_a_(std::exp(-1.0 / (scenario.gnss.simulator.rate_hz * scenario.gnss.simulator.errors.multipath_tau_s))),
-      noise_a_(std::exp(-1.0 / (scenario.gnss.simulator.rate_hz * scenario.gnss.simulator.errors.noise_tau_s))) {
-  for (auto& e : ephemerides) ephemerides_[e.id].push_back(std::move(e));
+FilterSetup filterSetup(const Scenario& scenario, const InsState& initial, bool baro_loop) {
+  FilterSetup setup;
+  setup.config.noise = processNoise(scenario, baro_loop);
+  setup.P0 = initialCovariance(scenario, initial);
+  setup.closed_loop = scenario.filter_closed_loop;
+  if (baro_loop) setup.baro_loop = scenario.baro_loop;
+  return setup;
 }
+
+HybridFilter::HybridFilter(const FilterSetup& setup, const InsState& initial)
+    : closed_loop_(setup.closed_loop),
+      baro_loop_(setup.baro_loop),
+      filter_(Eigen::VectorXd::Zero(idx::kFixedSize), setup.P0, setup.config, initial.t_s) {}
 
 ImuIncrement HybridFilter::compensate(const ImuIncrement& measured) const {
   ImuIncrement m = measured;
@@ -95,77 +78,74 @@ ImuIncrement HybridFilter::compensate(const ImuIncrement& measured) const {
   return m;
 }
 
-void HybridFilter::propagate(const InsState& nav, const ImuIncrement& used) {
+void HybridFilter::accumulate(const InsState& nav, const ImuIncrement& used) {
+  if (!(used.dt_s > 0.0)) return;
   accumulated_s_ += used.dt_s;
   accumulated_dv_w_ += nav.q_b2w.toRotationMatrix() * used.dv_b;
   accumulated_dv_b_ += used.dv_b;
   accumulated_dtheta_b_ += used.dtheta_b;
-  if (accumulated_s_ + 1e-9 < predict_period_s_) return;
+  last_rate_b_ = used.dtheta_b / used.dt_s;
+}
+
+void HybridFilter::predictTo(double t_s, const InsState& nav) {
+  const double dt = t_s - filter_.time_s();
+  if (dt <= Filter::kTimeTolerance_s) return;
   ErrorDynamicsInput input;
   input.nav = closed_loop_ ? nav : removeError(nav, filter_.x());
   // Means over the interval: f_w for F, the body rate for the gyro
   // scale-factor and misalignment noise (the body turns by under a degree in 0.1 s).
-  input.f_b_mps2 = accumulated_dv_b_ / accumulated_s_;
-  input.f_w_mps2 = accumulated_dv_w_ / accumulated_s_;
-  input.omega_ib_b_radps = accumulated_dtheta_b_ / accumulated_s_;
+  if (accumulated_s_ > 0.0) {
+    input.f_b_mps2 = accumulated_dv_b_ / accumulated_s_;
+    input.f_w_mps2 = accumulated_dv_w_ / accumulated_s_;
+    input.omega_ib_b_radps = accumulated_dtheta_b_ / accumulated_s_;
+  }
   input.baro_loop = baro_loop_;
-  filter_.predict(accumulated_s_, input);
+  filter_.predict(dt, input);
   accumulated_s_ = 0.0;
   accumulated_dv_w_.setZero();
   accumulated_dv_b_.setZero();
   accumulated_dtheta_b_.setZero();
 }
 
-void HybridFilter::update(Ins& ins, const gnss::GnssEpoch& epoch) {
-  const earth::Geodetic p = estimate(ins.state()).position();
-  // Satellites set or lost: drop their states; new ones: add them.
-  std::vector<gnss::SatelliteId> lost;
-  for (const auto& id : filter_.layout().satellites()) {
-    bool seen = false;
-    for (const auto& m : epoch.measurements) seen = seen || m.id == id;
-    if (!seen) lost.push_back(id);
+FilterPrior HybridFilter::prior(const InsState& nav) const {
+  FilterPrior p;
+  p.t_s = filter_.time_s();
+  p.estimate = estimate(nav);
+  p.P = &filter_.P();
+  p.layout = &filter_.layout();
+  p.x = &filter_.x();
+  p.omega_ib_b_radps = last_rate_b_;
+  return p;
+}
+
+std::vector<UpdateResult> HybridFilter::apply(const std::string& sensor, const MeasurementBatch& batch,
+                                              const InsState& nav, const std::optional<GateConfig>& gate) {
+  std::vector<UpdateResult> results;
+  results.reserve(batch.measurements.size());
+  if (filter_.late(batch.t_s)) {
+    // Out of order: nothing of it is applied, block changes included.
+    for (std::size_t i = 0; i < batch.measurements.size(); ++i)
+      results.push_back(filter_.update(sensor, batch.t_s, Linearization{}, gate));
+    return results;
   }
-  for (const auto& id : lost) filter_.removeSatellite(id);
-  for (const auto& m : epoch.measurements) {
-    const gnss::ErrorSigmas sig = error_model_.sigmas(m.id.system, m.geometry.elevation_rad, p.lat_rad);
-    if (!filter_.layout().satelliteIndex(m.id)) {
-      const double correlated =
-          std::sqrt(sig.sigma.sat_eph_m * sig.sigma.sat_eph_m + sig.sigma.iono_m * sig.sigma.iono_m +
-                    sig.sigma.tropo_m * sig.sigma.tropo_m);
-      // The satellite's own stationary sigma: a constant 1 m for all would
-      // let P of a low satellite (1.6 m iono-free at 5 deg, and 6-13 m of
-      // single-frequency ionosphere) decay below what its bias is.
-      const double sigma = std::max(correlated, 0.05);
-      filter_.addSatellite(m.id, sigma, 0.0, sigma);
-    }
-    const auto found = ephemerides_.find(m.id);
-    if (found == ephemerides_.end()) continue;
-    const auto ephemeris = gnss::selectEphemeris(found->second, m.id, epoch.time);
-    if (!ephemeris) continue;
-    PseudorangeModel model;
-    model.ephemeris = *ephemeris;
-    model.receive_time = epoch.time;
-    model.pseudorange_m = m.pseudorange_m;
-    // Multipath and thermal noise are first-order Gauss-Markov with tau = 1 s
-    // (thesis 3.2.2.5-6), sampled at the epoch period T: successive errors
-    // correlate by a = e^{-T/tau} (0.37 at 1 Hz), which a white R ignores.
-    // The filter's bandwidth is far below 1/T, so the noise is replaced by
-    // the white sequence of the same low-frequency power: the sum of n
-    // samples has variance n sigma^2 sum_k a^|k| = n sigma^2 (1 + a) / (1 - a),
-    // x2.16 at 1 Hz. (Treated as white with sigma^2, the mean 9-dof NEES was
-    // 12.0 over 50 runs of lfbo_approach, every axis 1.3-1.6 times its 1 dof;
-    // this brings it to 9.1, tests/app/long_consistency.cpp.)
-    const double multipath2 = sig.sigma.multipath_m * sig.sigma.multipath_m * correlatedNoiseFactor(mp_a_);
-    const double noise2 = sig.sigma.noise_m * sig.sigma.noise_m * correlatedNoiseFactor(noise_a_);
-    model.sigma_m = std::max(std::sqrt(multipath2 + noise2), 0.1);
-    filter_.update(model, ins.state());
+  for (const auto& name : batch.remove_blocks) filter_.removeBlock(name);
+  for (const auto& spec : batch.add_blocks)
+    if (!filter_.layout().block(spec.name)) filter_.addBlock(spec);
+  for (const Measurement& m : batch.measurements) {
+    results.push_back(std::visit(
+        [&](const auto& model) { return filter_.update(sensor, batch.t_s, model, nav, gate); }, m.model));
+    pending_feedback_ = pending_feedback_ || results.back().accepted();
   }
-  if (closed_loop_) {
-    ins.setState(removeError(ins.state(), filter_.x()));
-    gyro_bias_ += seg(filter_.x(), idx::kGyroBias);
-    accel_bias_ += seg(filter_.x(), idx::kAccelBias);
-    filter_.resetErrors(true);
-  }
+  return results;
+}
+
+void HybridFilter::feedback(Ins& ins) {
+  if (!closed_loop_ || !pending_feedback_) return;
+  ins.setState(removeError(ins.state(), filter_.x()));
+  gyro_bias_ += seg(filter_.x(), idx::kGyroBias);
+  accel_bias_ += seg(filter_.x(), idx::kAccelBias);
+  filter_.resetErrors(true);
+  pending_feedback_ = false;
 }
 
 InsState HybridFilter::estimate(const InsState& nav) const { return removeError(nav, filter_.x()); }
@@ -192,8 +172,6 @@ NavSigma HybridFilter::sigma(const InsState& nav) const {
   out.euler_rad = (E * cov_phi_n * E.transpose()).diagonal().cwiseSqrt();
   return out;
 }
-
-double HybridFilter::nees(const InsState& nav, const InsState& truth) const { return neesSample(nav, truth).total; }
 
 NeesSample HybridFilter::neesSample(const InsState& nav, const InsState& truth) const {
   const Eigen::VectorXd e_all = errorBetween(estimate(nav), truth);

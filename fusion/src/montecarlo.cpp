@@ -36,7 +36,9 @@ MonteCarloResult runMonteCarlo(const Scenario& scenario, const Trajectory& traje
       try {
         Scenario s = scenario;
         s.seed = result.seeds[k];
-        result.runs[k] = runScenario(s, trajectory, run_options);
+        RunOptions o = run_options;
+        o.source_files = run_options.source_files && k == 0;  // the files of the first run only
+        result.runs[k] = runScenario(s, trajectory, o);
       } catch (...) {
         std::lock_guard<std::mutex> lock(mutex);
         if (!failure) failure = std::current_exception();

@@ -12,19 +12,23 @@ void requireFixedSize(const Eigen::VectorXd& x) {
   if (x.size() < idx::kFixedSize) throw std::invalid_argument("PseudorangeModel: error state too short");
 }
 
-double biasOf(const Eigen::VectorXd& x, const StateLayout& layout, const gnss::SatelliteId& id) {
-  const auto i = layout.satelliteIndex(id);
-  return i ? x[*i] : 0.0;
+std::optional<Eigen::Index> biasIndex(const StateLayout& layout, const gnss::SatelliteId& id) {
+  const auto block = layout.block(satelliteBlockName(id));
+  return block ? std::optional<Eigen::Index>(block->start) : std::nullopt;
 }
 
 }  // namespace
 
-double PseudorangeModel::predict(const InsState& nav, const Eigen::VectorXd& x, const StateLayout& layout) const {
+std::string satelliteBlockName(const gnss::SatelliteId& id) { return "sat." + id.str(); }
+
+Eigen::VectorXd PseudorangeModel::predict(const InsState& nav, const Eigen::VectorXd& x,
+                                          const StateLayout& layout) const {
   requireFixedSize(x);
   const InsState estimate = removeError(nav, x);
   const Eigen::Vector3d r_rx_e = earth::geodeticToEcef(estimate.position());
   const gnss::SatelliteGeometry g = gnss::receiveGeometry(ephemeris, receive_time, r_rx_e);
-  return g.range_m + x[idx::kCb] + biasOf(x, layout, ephemeris.id);
+  const auto bias = biasIndex(layout, ephemeris.id);
+  return Eigen::VectorXd::Constant(1, g.range_m + x[idx::kCb] + (bias ? x[*bias] : 0.0));
 }
 
 Linearization PseudorangeModel::linearize(const InsState& nav, const Eigen::VectorXd& x,
@@ -33,7 +37,7 @@ Linearization PseudorangeModel::linearize(const InsState& nav, const Eigen::Vect
   const InsState estimate = removeError(nav, x);
   const Eigen::Vector3d r_rx_e = earth::geodeticToEcef(estimate.position());
   const gnss::SatelliteGeometry g = gnss::receiveGeometry(ephemeris, receive_time, r_rx_e);
-  const std::optional<Eigen::Index> bias_index = layout.satelliteIndex(ephemeris.id);
+  const std::optional<Eigen::Index> bias_index = biasIndex(layout, ephemeris.id);
 
   Linearization lin;
   lin.residual.resize(1);

@@ -54,7 +54,7 @@ TEST_CASE("60 s without satellites on final: no failure, P grows, the errors ret
     fusion::RunOptions options;
     options.sensors.gnss = true;
     options.sensors.baro = true;
-    options.simulate_gnss = true;
+    options.keep_gnss_epochs = true;
     const fusion::RunResult r = fusion::runScenario(loaded.scenario, options);
     INFO("seed " << seed);
     REQUIRE(r.sigma.size() == r.nav.size());

@@ -1,6 +1,6 @@
 // The generic Joseph-form update with its chi-square gate, the Filter's
-// satellite states, and the pseudorange model's Jacobian against central
-// differences through the error definition (removeError / applyError).
+// augmented state blocks (satellite biases here), and pseudorange updates
+// end to end. (The models' Jacobians: test_measurement_models.cpp.)
 #include <Eigen/Cholesky>
 #include <catch2/catch.hpp>
 #include <cmath>
@@ -56,6 +56,31 @@ gnss::KeplerEphemeris ephemerisOf(const gnss::SatelliteId& id) {
   throw std::logic_error("no such satellite");
 }
 
+/// A satellite's pseudorange-bias block (the GNSS source's, simulated_sources.cpp).
+void addSatellite(Filter& filter, const gnss::SatelliteId& id, double sigma_m, double bias_m = 0.0,
+                  std::optional<double> stationary_sigma_m = std::nullopt) {
+  BlockSpec spec;
+  spec.name = satelliteBlockName(id);
+  spec.x0 = Eigen::VectorXd::Constant(1, bias_m);
+  spec.sigma0 = Eigen::VectorXd::Constant(1, sigma_m);
+  spec.tau_s = 3600.0;
+  spec.stationary_sigma = Eigen::VectorXd::Constant(1, stationary_sigma_m.value_or(2.0));
+  filter.addBlock(spec);
+}
+
+Eigen::Index satelliteIndex(const Filter& filter, const gnss::SatelliteId& id) {
+  const auto block = filter.layout().block(satelliteBlockName(id));
+  if (!block) throw std::logic_error("no block of " + id.str());
+  return block->start;
+}
+
+template <class Model>
+UpdateResult update(Filter& filter, const Model& model, const InsState& nav) {
+  return filter.update("gnss", filter.time_s(), model, nav);
+}
+
+UpdateResult update(Filter& filter, const Linearization& lin) { return filter.update("test", filter.time_s(), lin); }
+
 Filter makeFilter() {
   Eigen::VectorXd sigma(idx::kFixedSize);
   seg(sigma, idx::kPosAngle).setConstant(1e-5);
@@ -69,7 +94,6 @@ Filter makeFilter() {
   sigma[idx::kCd] = 3.0;
   FilterConfig config;
   config.noise = ProcessNoiseConfig::fromImuSpec(ImuErrorSpec::forClass(ImuClass::A));
-  config.noise.pseudorange_bias_sigma_m = 2.0;
   return Filter(Eigen::VectorXd::Zero(idx::kFixedSize), sigma.cwiseAbs2().asDiagonal(), config);
 }
 
@@ -149,39 +173,39 @@ TEST_CASE("the gate rejects a 10-sigma outlier, NaN and inf, and counts them", "
   lin.R = Eigen::MatrixXd::Ones(1, 1);
 
   lin.residual = Eigen::VectorXd::Constant(1, 10.0 * sigma_innovation);
-  UpdateResult r = filter.update(lin);
+  UpdateResult r = update(filter, lin);
   CHECK(r.status == UpdateStatus::RejectedByGate);
   CHECK(r.nis == Approx(100.0));
   CHECK(r.threshold == Approx(chiSquareQuantile(0.9999, 1)));
 
   lin.residual[0] = std::numeric_limits<double>::quiet_NaN();
-  CHECK(filter.update(lin).status == UpdateStatus::RejectedInvalid);
+  CHECK(update(filter, lin).status == UpdateStatus::RejectedInvalid);
   lin.residual[0] = std::numeric_limits<double>::infinity();
-  CHECK(filter.update(lin).status == UpdateStatus::RejectedInvalid);
+  CHECK(update(filter, lin).status == UpdateStatus::RejectedInvalid);
   lin.residual[0] = 1.0;
   lin.R(0, 0) = std::numeric_limits<double>::quiet_NaN();
-  CHECK(filter.update(lin).status == UpdateStatus::RejectedInvalid);
+  CHECK(update(filter, lin).status == UpdateStatus::RejectedInvalid);
   lin.R(0, 0) = -1.0;
-  CHECK(filter.update(lin).status == UpdateStatus::RejectedInvalid);
+  CHECK(update(filter, lin).status == UpdateStatus::RejectedInvalid);
   lin.R(0, 0) = 1.0;
   lin.columns = {filter.x().size()};  // out of range
-  CHECK(filter.update(lin).status == UpdateStatus::RejectedInvalid);
+  CHECK(update(filter, lin).status == UpdateStatus::RejectedInvalid);
   CHECK(filter.x() == x0);
   CHECK(filter.P() == P0);
 
   lin.columns = {idx::kCb};
   lin.residual[0] = 3.0 * sigma_innovation;  // inside the 0.9999 gate (15.1)
-  CHECK(filter.update(lin).accepted());
-  CHECK(filter.counts().accepted == 1);
-  CHECK(filter.counts().rejected_gate == 1);
-  CHECK(filter.counts().rejected_invalid == 5);
+  CHECK(update(filter, lin).accepted());
+  CHECK(filter.statistics().at("test").accepted == 1);
+  CHECK(filter.statistics().at("test").rejected_gate == 1);
+  CHECK(filter.statistics().at("test").rejected_invalid == 5);
 
   SECTION("a NaN pseudorange from the model is rejected too") {
     const InsState nav = truthState();
     const auto sats = visible(nav);
     REQUIRE(!sats.empty());
     PseudorangeModel m{ephemerisOf(sats.front().id), epoch(), std::numeric_limits<double>::quiet_NaN(), 1.0};
-    CHECK(filter.update(m, nav).status == UpdateStatus::RejectedInvalid);
+    CHECK(update(filter, m, nav).status == UpdateStatus::RejectedInvalid);
   }
 }
 
@@ -190,10 +214,10 @@ TEST_CASE("adding and removing satellite states keeps P symmetric positive defin
   const InsState truth = truthState();
   const auto sats = visible(truth);
   REQUIRE(sats.size() >= 6);
-  for (const auto& s : sats) filter.addSatellite(s.id, 3.0);
+  for (const auto& s : sats) addSatellite(filter, s.id, 3.0);
   CHECK(filter.x().size() == idx::kFixedSize + static_cast<Eigen::Index>(sats.size()));
-  CHECK_THROWS_AS(filter.addSatellite(sats.front().id, 3.0), std::invalid_argument);
-  CHECK_THROWS_AS(filter.addSatellite({gnss::System::Gps, 99}, 0.0), std::invalid_argument);
+  CHECK_THROWS_AS(addSatellite(filter, sats.front().id, 3.0), std::invalid_argument);
+  CHECK_THROWS_AS(addSatellite(filter, {gnss::System::Gps, 99}, 0.0), std::invalid_argument);
 
   // Correlate everything: predict, then pseudorange updates.
   filter.predict(1.0, {truth, Eigen::Vector3d(0.0, 0.0, -9.8), BaroLoopConfig{}, std::nullopt});
@@ -201,17 +225,17 @@ TEST_CASE("adding and removing satellite states keeps P symmetric positive defin
   for (const auto& s : sats) {
     const gnss::KeplerEphemeris e = ephemerisOf(s.id);
     const double P = gnss::receiveGeometry(e, epoch(), r_e).range_m + 2.0;
-    REQUIRE(filter.update(PseudorangeModel{e, epoch(), P, 1.5}, truth).accepted());
+    REQUIRE(update(filter, PseudorangeModel{e, epoch(), P, 1.5}, truth).accepted());
   }
   REQUIRE(symmetricPositiveDefinite(filter.P()));
 
   const Eigen::MatrixXd before = filter.P();
   const Eigen::VectorXd x_before = filter.x();
   const gnss::SatelliteId removed = sats[2].id;
-  const Eigen::Index i = *filter.layout().satelliteIndex(removed);
-  REQUIRE(filter.removeSatellite(removed));
-  CHECK_FALSE(filter.removeSatellite(removed));
-  CHECK_FALSE(filter.layout().satelliteIndex(removed).has_value());
+  const Eigen::Index i = satelliteIndex(filter, removed);
+  REQUIRE(filter.removeBlock(satelliteBlockName(removed)));
+  CHECK_FALSE(filter.removeBlock(satelliteBlockName(removed)));
+  CHECK_FALSE(filter.layout().block(satelliteBlockName(removed)).has_value());
   CHECK(symmetricPositiveDefinite(filter.P()));
   // Marginalisation: the kept rows and columns are unchanged.
   const Eigen::Index n = before.rows();
@@ -224,65 +248,18 @@ TEST_CASE("adding and removing satellite states keeps P symmetric positive defin
       REQUIRE(filter.P()(static_cast<Eigen::Index>(a), static_cast<Eigen::Index>(b)) == before(kept[a], kept[b]));
   }
   // The satellites after the removed one moved up by one.
-  CHECK(*filter.layout().satelliteIndex(sats[3].id) == i);
+  CHECK(satelliteIndex(filter, sats[3].id) == i);
 
   // Remove the last, re-add one: still SPD, and the new state is uncorrelated.
-  REQUIRE(filter.removeSatellite(sats.back().id));
-  filter.addSatellite(sats.back().id, 4.0, 0.5);
-  const Eigen::Index j = *filter.layout().satelliteIndex(sats.back().id);
+  REQUIRE(filter.removeBlock(satelliteBlockName(sats.back().id)));
+  addSatellite(filter, sats.back().id, 4.0, 0.5);
+  const Eigen::Index j = satelliteIndex(filter, sats.back().id);
   CHECK(j == filter.x().size() - 1);
   CHECK(filter.P()(j, j) == 16.0);
   CHECK(filter.P().row(j).head(j).cwiseAbs().maxCoeff() == 0.0);
   CHECK(symmetricPositiveDefinite(filter.P()));
   filter.predict(1.0, {truth, Eigen::Vector3d(0.0, 0.0, -9.8), std::nullopt, std::nullopt});
   CHECK(symmetricPositiveDefinite(filter.P()));
-}
-
-TEST_CASE("pseudorange H agrees with central differences through the error definition", "[ekf][jacobian]") {
-  const InsState nav = truthState();
-  const auto sats = visible(nav);
-  REQUIRE(sats.size() >= 5);
-  Filter filter = makeFilter();
-  for (const auto& s : sats) filter.addSatellite(s.id, 3.0);
-  // Linearise away from zero error, as in the open loop.
-  Eigen::VectorXd head = Eigen::VectorXd::Zero(idx::kFixedSize);
-  head[0] = 4e-6;
-  head[1] = -2e-6;
-  head[idx::kH] = 15.0;
-  seg(head, idx::kVel) << 0.3, -0.2, 0.1;
-  seg(head, idx::kAtt) << 1e-3, -2e-3, 5e-3;
-  head[idx::kCb] = 120.0;
-  const Eigen::Index n_sat = static_cast<Eigen::Index>(sats.size());
-  Eigen::VectorXd x(idx::kFixedSize + n_sat);
-  x << head, 0.5 * Eigen::VectorXd::LinSpaced(n_sat, 0.0, static_cast<double>(n_sat - 1));
-  Eigen::VectorXd step = Eigen::VectorXd::Constant(x.size(), 1e-3);
-  seg(step, idx::kPosAngle).setConstant(1e-7);
-  step[idx::kH] = 1.0;
-  seg(step, idx::kAtt).setConstant(1e-5);
-  step[idx::kCb] = 1.0;
-
-  double worst_relative = 0.0;
-  for (const auto& s : sats) {
-    const PseudorangeModel model{ephemerisOf(s.id), epoch(), 2.2e7, 1.0};
-    const Linearization lin = model.linearize(nav, x, filter.layout());
-    Eigen::RowVectorXd H_full = Eigen::RowVectorXd::Zero(x.size());
-    for (std::size_t c = 0; c < lin.columns.size(); ++c)
-      H_full[lin.columns[c]] = lin.H(0, static_cast<Eigen::Index>(c));
-    CHECK(lin.residual[0] == Approx(2.2e7 - model.predict(nav, x, filter.layout())).margin(1e-6));
-    for (Eigen::Index j = 0; j < x.size(); ++j) {
-      Eigen::VectorXd xp = x, xm = x;
-      xp[j] += step[j];
-      xm[j] -= step[j];
-      const double numeric =
-          (model.predict(nav, xp, filter.layout()) - model.predict(nav, xm, filter.layout())) / (2.0 * step[j]);
-      const double scale = std::max(std::abs(H_full[j]), j < 2 ? 1e6 : 1.0);
-      INFO(s.id.str() << " column " << j << " analytic " << H_full[j] << " numeric " << numeric);
-      CHECK(std::abs(numeric - H_full[j]) < 5e-5 * scale);
-      worst_relative = std::max(worst_relative, std::abs(numeric - H_full[j]) / scale);
-    }
-  }
-  std::printf("pseudorange H vs central differences, %zu satellites: worst relative difference %.2e\n", sats.size(),
-              worst_relative);
 }
 
 TEST_CASE("pseudorange updates recover a known INS position and clock error", "[ekf]") {
@@ -301,7 +278,7 @@ TEST_CASE("pseudorange updates recover a known INS position and clock error", "[
     for (const auto& s : sats) {
       const gnss::KeplerEphemeris e = ephemerisOf(s.id);
       const double P = gnss::receiveGeometry(e, epoch(), r_e).range_m + clock_m;
-      REQUIRE(filter.update(PseudorangeModel{e, epoch(), P, 0.5}, nav).accepted());
+      REQUIRE(update(filter, PseudorangeModel{e, epoch(), P, 0.5}, nav).accepted());
     }
   }
   CHECK(filter.x()[0] == Approx(dx_true[0]).epsilon(0.02));
@@ -393,47 +370,70 @@ TEST_CASE("the block-structured predict equals the dense discretisation", "[ekf]
   Filter filter = makeFilter();
   const InsState truth = truthState();
   const auto sats = visible(truth);
-  for (const auto& s : sats) filter.addSatellite(s.id, 3.0);
+  for (const auto& s : sats) addSatellite(filter, s.id, 3.0);
+  BlockSpec constant{"test.constant", Eigen::Vector2d(0.1, -0.2), Eigen::Vector2d(0.5, 0.7),
+                     std::numeric_limits<double>::infinity(), {}};
+  filter.addBlock(constant);
   const Eigen::Vector3d r_e = earth::geodeticToEcef(truth.position());
   for (const auto& s : sats) {  // correlate the satellite biases with the rest
     const gnss::KeplerEphemeris e = ephemerisOf(s.id);
-    REQUIRE(filter.update(PseudorangeModel{e, epoch(), gnss::receiveGeometry(e, epoch(), r_e).range_m, 1.5}, truth)
+    REQUIRE(update(filter, PseudorangeModel{e, epoch(), gnss::receiveGeometry(e, epoch(), r_e).range_m, 1.5}, truth)
                 .accepted());
   }
   const ErrorDynamicsInput in{truth, Eigen::Vector3d(0.3, 0.0, -9.8), BaroLoopConfig{}, std::nullopt};
-  const Eigen::Index n = filter.x().size();
-  const DiscreteModel d = discretise(errorDynamicsMatrix(in, filter.config().noise, n),
-                                     continuousProcessNoise(in, filter.config().noise, n), 1.0);
+  // The dense model: the fixed states' F and Q, then each block's
+  // Gauss-Markov rate -1/tau and density 2 sigma^2 / tau (zero for a constant).
+  const Eigen::Index n = filter.x().size(), nf = idx::kFixedSize;
+  Eigen::MatrixXd F = Eigen::MatrixXd::Zero(n, n), Q = Eigen::MatrixXd::Zero(n, n);
+  F.topLeftCorner(nf, nf) = errorDynamicsMatrix(in, filter.config().noise);
+  Q.topLeftCorner(nf, nf) = continuousProcessNoise(in, filter.config().noise);
+  for (const auto& b : filter.layout().blocks())
+    for (Eigen::Index i = b.slice.start; i < b.slice.end(); ++i)
+      if (std::isfinite(b.tau_s)) {
+        F(i, i) = -1.0 / b.tau_s;
+        Q(i, i) = 2.0 * std::pow(b.stationary_sigma[i - b.slice.start], 2) / b.tau_s;
+      }
+  const DiscreteModel d = discretise(F, Q, 1.0);
   const Eigen::MatrixXd P_dense = d.Phi * filter.P() * d.Phi.transpose() + d.Qd;
+  const Eigen::VectorXd x_dense = d.Phi * filter.x();
+  const Slice c = *filter.layout().block("test.constant");
+  const Eigen::Vector2d constant_before = seg(filter.x(), c);
+  const double constant_variance = filter.P()(c.start, c.start);
+  const double t_before = filter.time_s();
   filter.predict(1.0, in);
+  CHECK(filter.time_s() == Approx(t_before + 1.0));
   const Eigen::VectorXd s = P_dense.diagonal().cwiseSqrt();
   const Eigen::MatrixXd scaled = s.cwiseInverse().asDiagonal() * (filter.P() - P_dense) * s.cwiseInverse().asDiagonal();
   CHECK(scaled.cwiseAbs().maxCoeff() < 1e-9);
+  CHECK((filter.x() - x_dense).cwiseAbs().maxCoeff() < 1e-9 * (1.0 + x_dense.cwiseAbs().maxCoeff()));
+  // The random constant keeps its value and variance.
+  CHECK(seg(filter.x(), c) == constant_before);
+  CHECK(filter.P()(c.start, c.start) == constant_variance);
 }
 
 TEST_CASE("each satellite bias relaxes to its own stationary sigma", "[ekf]") {
   Filter filter = makeFilter();  // default stationary sigma 2 m, tau 3600 s
   const gnss::SatelliteId low{gnss::System::Gps, 3}, high{gnss::System::Gps, 4};
-  filter.addSatellite(low, 0.5, 0.0, 6.0);
-  filter.addSatellite(high, 0.5);
-  CHECK_THROWS_AS(filter.addSatellite({gnss::System::Gps, 5}, 1.0, 0.0, -1.0), std::invalid_argument);
+  addSatellite(filter, low, 0.5, 0.0, 6.0);
+  addSatellite(filter, high, 0.5);
+  CHECK_THROWS_AS(addSatellite(filter, {gnss::System::Gps, 5}, 1.0, 0.0, -1.0), std::invalid_argument);
   const ErrorDynamicsInput in{truthState(), Eigen::Vector3d(0.0, 0.0, -9.8), BaroLoopConfig{}, std::nullopt};
-  const double tau = filter.config().noise.pseudorange_bias_tau_s;
+  const double tau = 3600.0;  // addSatellite
   const double dt = 10.0;
   const int steps = 360;
   for (int k = 0; k < steps; ++k) filter.predict(dt, in);
   // P(t) = s^2 + (P0 - s^2) e^{-2 t / tau} for a first-order Gauss-Markov process.
   const double decay = std::exp(-2.0 * steps * dt / tau);
   const auto expected = [&](double s) { return s * s + (0.25 - s * s) * decay; };
-  CHECK(filter.P()(*filter.layout().satelliteIndex(low), *filter.layout().satelliteIndex(low)) ==
+  CHECK(filter.P()(satelliteIndex(filter, low), satelliteIndex(filter, low)) ==
         Approx(expected(6.0)).epsilon(1e-9));
-  CHECK(filter.P()(*filter.layout().satelliteIndex(high), *filter.layout().satelliteIndex(high)) ==
+  CHECK(filter.P()(satelliteIndex(filter, high), satelliteIndex(filter, high)) ==
         Approx(expected(2.0)).epsilon(1e-9));
   // Removing one keeps the other's model.
-  REQUIRE(filter.removeSatellite(low));
-  const double before = filter.P()(*filter.layout().satelliteIndex(high), *filter.layout().satelliteIndex(high));
+  REQUIRE(filter.removeBlock(satelliteBlockName(low)));
+  const double before = filter.P()(satelliteIndex(filter, high), satelliteIndex(filter, high));
   filter.predict(dt, in);
   const double a = std::exp(-dt / tau);
-  CHECK(filter.P()(*filter.layout().satelliteIndex(high), *filter.layout().satelliteIndex(high)) ==
+  CHECK(filter.P()(satelliteIndex(filter, high), satelliteIndex(filter, high)) ==
         Approx(before * a * a + 4.0 * (1.0 - a * a)).epsilon(1e-9));
 }

@@ -131,7 +131,7 @@ JacobianComparison compareTransition(const InsState& start, int steps, const std
     const ErrorDynamicsInput a{trace[static_cast<std::size_t>(k)], kF_b, baro, std::nullopt};
     const ErrorDynamicsInput b{trace[static_cast<std::size_t>(k + 1)], kF_b, baro, std::nullopt};
     const Eigen::MatrixXd F =
-        0.5 * (errorDynamicsMatrix(a, noise, idx::kFixedSize) + errorDynamicsMatrix(b, noise, idx::kFixedSize));
+        0.5 * (errorDynamicsMatrix(a, noise) + errorDynamicsMatrix(b, noise));
     phi = discretise(F, Eigen::MatrixXd::Zero(idx::kFixedSize, idx::kFixedSize), kDt).Phi * phi;
   }
 
@@ -267,38 +267,56 @@ TEST_CASE("F agrees with a central-difference Jacobian of Ins::step", "[error_st
   }
 }
 
-TEST_CASE("bias, clock and pseudorange-bias blocks of Phi", "[error_state]") {
+TEST_CASE("bias and clock blocks of Phi", "[error_state]") {
   ProcessNoiseConfig noise;
   noise.gyro_bias_tau_s = 600.0;
   noise.accel_bias_tau_s = 300.0;
-  noise.pseudorange_bias_tau_s = 1800.0;
   const ErrorDynamicsInput in{manoeuvringState(), kF_b, std::nullopt, std::nullopt};
-  const Eigen::Index n = idx::kFixedSize + 2;
   const double dt = 1.0;
-  const DiscreteModel d = discretise(errorDynamicsMatrix(in, noise, n), continuousProcessNoise(in, noise, n), dt);
+  const DiscreteModel d = discretise(errorDynamicsMatrix(in, noise), continuousProcessNoise(in, noise), dt);
   CHECK(d.Phi(idx::kGyroBias.start, idx::kGyroBias.start) == Approx(std::exp(-dt / 600.0)).epsilon(1e-8));
   CHECK(d.Phi(idx::kAccelBias.start, idx::kAccelBias.start) == Approx(std::exp(-dt / 300.0)).epsilon(1e-8));
   CHECK(d.Phi(idx::kCb, idx::kCd) == Approx(dt));
   CHECK(d.Phi(idx::kCb, idx::kCb) == Approx(1.0));
-  CHECK(d.Phi(idx::kFixedSize + 1, idx::kFixedSize + 1) == Approx(std::exp(-dt / 1800.0)).epsilon(1e-9));
 
   // The specific force may be given in w (mean over a long prediction interval).
   ErrorDynamicsInput in_w = in;
   in_w.f_w_mps2 = in.nav.q_b2w.toRotationMatrix() * kF_b;
   in_w.f_b_mps2.setZero();
-  CHECK((errorDynamicsMatrix(in_w, noise, n) - errorDynamicsMatrix(in, noise, n)).cwiseAbs().maxCoeff() < 1e-15);
+  CHECK((errorDynamicsMatrix(in_w, noise) - errorDynamicsMatrix(in, noise)).cwiseAbs().maxCoeff() < 1e-15);
+}
+
+TEST_CASE("a correlation time far below the prediction period discretises exactly", "[error_state]") {
+  // The order-4 series alone diverges for |F| dt >> 1 (a sensor bias of 1 ms
+  // correlation time predicted over 0.1 s); scaling and squaring keeps
+  // Phi = e^{-dt/tau} and Q_d = sigma^2 (1 - e^{-2 dt / tau}) of the Gauss-Markov process.
+  ProcessNoiseConfig noise = ProcessNoiseConfig::fromImuSpec(ImuErrorSpec::forClass(ImuClass::A));
+  for (const double tau : {1e-3, 5e-3, 0.05}) {
+    noise.gyro_bias_tau_s = tau;
+    noise.accel_bias_tau_s = 2.0 * tau;
+    noise.gyro_bias_sigma_radps = 1e-6;
+    noise.accel_bias_sigma_mps2 = 1e-3;
+    const ErrorDynamicsInput in{manoeuvringState(), kF_b, std::nullopt, std::nullopt};
+    const double dt = 0.1;
+    const DiscreteModel d = discretise(errorDynamicsMatrix(in, noise), continuousProcessNoise(in, noise), dt);
+    INFO("tau " << tau);
+    REQUIRE(d.Phi.allFinite());
+    REQUIRE(d.Qd.allFinite());
+    const Eigen::Index g = idx::kGyroBias.start, a = idx::kAccelBias.start;
+    CHECK(d.Phi(g, g) == Approx(std::exp(-dt / tau)).margin(1e-12));
+    CHECK(d.Qd(g, g) == Approx(1e-12 * (1.0 - std::exp(-2.0 * dt / tau))).epsilon(1e-6));
+    CHECK(d.Qd(a, a) == Approx(1e-6 * (1.0 - std::exp(-dt / tau))).epsilon(1e-6));
+  }
 }
 
 TEST_CASE("discrete process noise matches the Van Loan integral", "[error_state]") {
   ProcessNoiseConfig noise = ProcessNoiseConfig::fromImuSpec(ImuErrorSpec::forClass(ImuClass::BMinus));
-  noise.pseudorange_bias_sigma_m = 3.0;
-  noise.pseudorange_bias_tau_s = 1800.0;
   noise.baro_noise_sigma_m = 5.0;
   BaroLoopConfig baro;
   const ErrorDynamicsInput in{manoeuvringState(), kF_b, baro, std::nullopt};
-  const Eigen::Index n = idx::kFixedSize + 3;
-  const Eigen::MatrixXd F = errorDynamicsMatrix(in, noise, n);
-  const Eigen::MatrixXd Qc = continuousProcessNoise(in, noise, n);
+  const Eigen::Index n = idx::kFixedSize;
+  const Eigen::MatrixXd F = errorDynamicsMatrix(in, noise);
+  const Eigen::MatrixXd Qc = continuousProcessNoise(in, noise);
   noise.validate();
   const double dt = 1.0;
   // Reference: P' = F P + P F^T + Qc integrated with 2000 small discrete steps.

@@ -35,6 +35,7 @@ struct Options {
   std::optional<std::uint64_t> seed;
   std::vector<std::string> sets;
   std::string sensors = "gnss,baro";
+  std::string video = "geometry";
   int runs = 100;
   int threads = 0;
   bool quiet = false;
@@ -96,7 +97,7 @@ Options parseOptions(const std::vector<std::string>& args, bool allow_sensors, b
   Arguments a;
   a.text("--scenario", &o.scenario).text("--out", &o.out).list("--set", &o.sets).flag("--quiet", &o.quiet);
   a.integer("--seed", 0, 999999999999999L, &seed);
-  if (allow_sensors) a.text("--sensors", &o.sensors);
+  if (allow_sensors) a.text("--sensors", &o.sensors).text("--video", &o.video);
   if (allow_runs) a.integer("--runs", 1, 100000, &runs).integer("--threads", 1, 256, &threads);
   a.parse(args);
   o.help = a.help();
@@ -114,8 +115,8 @@ fusion::SensorSet parseSensors(const std::string& list) {
   while (std::getline(in, item, ',')) {
     if (item == "baro") set.baro = true;
     else if (item == "gnss") set.gnss = true;
-    else if (item == "wss" || item == "video")
-      throw ConfigError("--sensors: '" + item + "' is not available in this version (available: gnss, baro, none)");
+    else if (item == "wss") set.wss = true;
+    else if (item == "video") set.video = true;
     else throw ConfigError("--sensors: unknown sensor '" + item + "' (accepted: gnss, baro, wss, video, none)");
   }
   return set;
@@ -176,7 +177,12 @@ int simulateRunOrMonteCarlo(const std::vector<std::string>& args, Mode mode) {
   fusion::RunOptions options;
   options.sensors = sensors;
   options.keep_imu = mode == Mode::Simulate;
-  options.simulate_gnss = mode == Mode::Simulate;
+  options.simulate_sensors = mode == Mode::Simulate;
+  if (o.video != "geometry")
+    throw ConfigError("--video '" + o.video + "': accepted geometry (angles simulated from the geometry)");
+  if (sensors.video && loaded.scenario.trajectory.anchor == fusion::Anchor::Start)
+    throw ConfigError(loaded.scenario.source_file +
+                      ": --sensors video needs a scenario landing on a runway (trajectory.anchor: touchdown or runways)");
   options.progress = mode == Mode::MonteCarlo ? std::function<void(double)>{} : progressPrinter(name, o.quiet);
   std::optional<fusion::Trajectory> built;
   std::vector<fusion::RunResult> runs;
@@ -201,6 +207,8 @@ int simulateRunOrMonteCarlo(const std::vector<std::string>& args, Mode mode) {
   writeNavCsv(dir.file("truth.csv"), first.truth, false);
   writeConfigUsed(dir.file("config_used.yaml"), loaded.used);
   writeSegments(dir.file("segments.csv"), trajectory);
+  for (const auto& [source, outputs] : first.source_outputs)
+    for (const auto& [file, text] : outputs.files) writeTextFile(dir.file(file), text);
   if (mode == Mode::Simulate) {
     writeImuCsv(dir.file("imu.csv"), first.imu);
     writeBaroCsv(dir.file("baro.csv"), first.baro_t_s, first.baro_h_m);

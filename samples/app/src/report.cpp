@@ -9,6 +9,7 @@
 #include <sstream>
 
 #include "hybridnav/app/results.hpp"
+#include "hybridnav/app/sensor_report.hpp"
 #include "hybridnav/fusion/evaluation.hpp"
 #include "hybridnav/geometry/rotation.hpp"
 
@@ -24,7 +25,9 @@ Summary summarize(const fusion::Scenario& s, const fusion::Trajectory& trajector
                   const std::vector<fusion::RunResult>& runs) {
   Summary out;
   const double t0 = runs.front().truth.front().t_s, t1 = runs.front().truth.back().t_s;
-  for (const auto& w : fusion::standardWindows(trajectory, t0, t1)) {
+  std::vector<fusion::Window> windows = fusion::standardWindows(trajectory, t0, t1);
+  if (const auto video = videoWindow(runs, t1)) windows.insert(windows.end() - 1, *video);
+  for (const auto& w : windows) {
     auto stats = fusion::windowStats(w, runs, referenceBearing_rad(s));
     if (stats.samples > 0) out.windows.push_back(std::move(stats));
   }
@@ -33,15 +36,23 @@ Summary summarize(const fusion::Scenario& s, const fusion::Trajectory& trajector
   return out;
 }
 
+std::vector<std::string> sensorNames(const fusion::SensorSet& sensors) {
+  std::vector<std::string> names;
+  for (const auto& [on, name] : {std::pair{sensors.gnss, "gnss"}, std::pair{sensors.baro, "baro"},
+                                 std::pair{sensors.wss, "wss"}, std::pair{sensors.video, "video"}})
+    if (on) names.push_back(name);
+  return names;
+}
+
 std::string sensorList(const fusion::SensorSet& sensors) {
-  std::string list = std::string(sensors.gnss ? "gnss " : "") + (sensors.baro ? "baro" : "");
+  std::string list;
+  for (const auto& n : sensorNames(sensors)) list += (list.empty() ? "" : ", ") + n;
   return list.empty() ? "none (free inertial)" : list;
 }
 
 std::string sensorJson(const fusion::SensorSet& sensors) {
   std::string list;
-  if (sensors.gnss) list += "\"gnss\"";
-  if (sensors.baro) list += std::string(list.empty() ? "" : ",") + "\"baro\"";
+  for (const auto& n : sensorNames(sensors)) list += (list.empty() ? "\"" : ",\"") + n + "\"";
   return "[" + list + "]";
 }
 
@@ -206,8 +217,6 @@ std::string summaryJson(const LoadedScenario& loaded, const fusion::Trajectory& 
   j << "  \"final_horizontal_m\": {\"median\": " << jsonNumber(fusion::percentile(summary.final_horizontal_m, 50.0))
     << ", \"p95\": " << jsonNumber(fusion::percentile(summary.final_horizontal_m, 95.0)) << "},\n";
   const Nees nees = meanNees(runs);
-  std::uint64_t accepted = 0, gated = 0, invalid = 0;
-  for (const auto& r : runs) accepted += r.updates.accepted, gated += r.updates.rejected_gate, invalid += r.updates.rejected_invalid + r.updates.rejected_singular;
   j << "  \"consistency\": {\"nees_mean\": " << jsonNumber(nees.mean) << ", \"nees_dof\": " << (nees.samples ? "9" : "null")
     << ", \"nees_samples\": " << nees.samples;
   const fusion::SigmaOverRms ratios = consistencyRatios(runs);
@@ -235,7 +244,7 @@ std::string summaryJson(const LoadedScenario& loaded, const fusion::Trajectory& 
     }
     j << ",\n    \"recovered\": " << (outage->recovered() ? "true" : "false") << "},\n";
   }
-  j << "  \"updates\": {\"accepted\": " << accepted << ", \"rejected_gate\": " << gated << ", \"rejected_invalid\": " << invalid << "},\n";
+  j << sensorStatisticsJson(runs) << ",\n";
   j << "  \"wall_s\": " << jsonNumber(wall_s) << "\n}\n";
   return j.str();
 }
@@ -553,11 +562,10 @@ std::string reportMarkdown(const LoadedScenario& loaded, const fusion::Trajector
         }
         md << " |\n";
       }
-      md << "\nFilter updates: " << r.updates.accepted << " accepted, " << r.updates.rejected_gate
-         << " rejected by the innovation gate, " << r.updates.rejected_invalid + r.updates.rejected_singular
-         << " invalid.\n";
+      md << sensorStatisticsMarkdown(runs);
     } else
-      md << "\nNo filter in this run (no gnss in --sensors): the requirements are those of a hybrid solution.\n";
+      md << "\nNo filter in this run (no gnss, wss or video in --sensors): the requirements are those of a hybrid "
+            "solution.\n";
     if (outage) md << outageTable(*outage, runs.size());
     return md.str();
   }
@@ -599,7 +607,9 @@ std::string reportMarkdown(const LoadedScenario& loaded, const fusion::Trajector
          << jsonNumber(kRecovery_s) << " s after it: " << (outage->recovered() ? "pass" : "**fail**") << ".\n";
     }
   } else
-    md << "No filter in these runs (no gnss in --sensors): the requirements are those of a hybrid solution.\n";
+    md << "No filter in these runs (no gnss, wss or video in --sensors): the requirements are those of a hybrid "
+          "solution.\n";
+  md << sensorStatisticsMarkdown(runs);
   return md.str();
 }
 

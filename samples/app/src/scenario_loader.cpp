@@ -7,6 +7,7 @@
 #include <map>
 #include <stdexcept>
 
+#include "hybridnav/app/camera_loader.hpp"
 #include "hybridnav/fusion/earth.hpp"
 #include "hybridnav/geometry/rotation.hpp"
 
@@ -78,6 +79,56 @@ void loadRenderConditions(Config& c, std::uint64_t sim_seed, RenderConditionsSpe
   r.noise_sigma_dn = c.number("render.noise_sigma_dn", r.noise_sigma_dn, 0.0, 100.0, "DN (8-bit)");
   r.noise_seed =
       static_cast<std::uint64_t>(c.number("render.noise_seed", static_cast<double>(sim_seed), 0.0, 9.0e15, ""));
+}
+
+/// wss.*: the wheel speed sensors (thesis 3.5.2, 6.2.1.3, appendix B).
+void loadWheelSpeed(Config& c, fusion::WheelSpeedSpec& w) {
+  w.errors = c.onOff("wss.errors", true);
+  const double count = c.number("wss.count", w.count, 1.0, 16.0, "sensors");
+  if (count != std::floor(count)) c.fail("wss.count", std::to_string(count), "an integer in [1, 16]");
+  w.count = static_cast<int>(count);
+  w.rate_hz = c.number("wss.rate_hz", w.rate_hz, 0.1, 1000.0, "Hz");
+  w.radius_m = c.number("wss.radius_m", w.radius_m, 0.05, 5.0, "m");
+  w.radius_bias_sigma = c.number("wss.radius_bias_sigma_pct", w.radius_bias_sigma * 100.0, 0.0, 10.0, "%") / 100.0;
+  w.scale_factor_sigma = c.number("wss.scale_factor_sigma_pct", w.scale_factor_sigma * 100.0, 0.0, 10.0, "%") / 100.0;
+  w.radius_variation_per_mps =
+      c.number("wss.radius_growth_ppm_per_mps", w.radius_variation_per_mps * 1e6, -5000.0, 5000.0, "ppm per m/s") * 1e-6;
+  w.noise_sigma_mps = c.number("wss.noise_sigma_mps", w.noise_sigma_mps, 0.0, 10.0, "m/s");
+  w.dead_zone_mps = c.number("wss.dead_zone_mps", w.dead_zone_mps, 0.0, 100.0, "m/s");
+  const std::size_t arms = c.sequenceSize("wss.lever_arms_m");
+  if (arms != 0 && static_cast<int>(arms) != w.count)
+    c.fail("wss.lever_arms_m", std::to_string(arms) + " entries", "one [x, y, z] (body frame, m) per sensor, or none");
+  for (std::size_t i = 0; i < arms; ++i)
+    w.lever_arms_b.push_back(vec3(c.numbers("wss.lever_arms_m." + std::to_string(i), 3, {0.0, 0.0, 0.0})));
+}
+
+/// video.*: the video sensor the filter uses (thesis 4.1.8, 6.2.1.4); the
+/// images' conditions are render.*.
+void loadVideo(Config& c, const std::string& scenario_path, fusion::VideoSpec& v) {
+  v.errors = c.onOff("video.errors", true);
+  v.rate_hz = c.number("video.rate_hz", v.rate_hz, 0.1, 1000.0, "Hz");
+  v.noise_px = c.number("video.noise_px", v.noise_px, 0.0, 100.0, "px");
+  v.latency_s = c.number("video.latency_s", v.latency_s, 0.0, 5.0, "s");
+  v.stamp_at_capture = c.choice("video.timestamp", "capture", {"capture", "arrival"}) == "capture";
+  v.landmarks = *fusion::parseLandmarkSet(c.choice("video.landmarks", "corners", {"far", "corners", "all"}));
+  v.model = c.choice("video.model", "pinhole", {"pinhole", "thesis"}) == "pinhole" ? fusion::VideoModelKind::Pinhole
+                                                                                   : fusion::VideoModelKind::Thesis;
+  v.thesis_attitude_jacobian = c.choice("video.thesis_jacobian", "d40", {"d40", "exact"}) == "d40";
+  v.simulate_with_thesis_model = c.choice("video.simulator", "exact", {"exact", "thesis"}) == "thesis";
+  v.max_range_m = c.number("video.max_range_m", v.max_range_m, 10.0, 1e6, "m");
+  v.edge_margin_px = c.number("video.edge_margin_px", v.edge_margin_px, 0.0, 1000.0, "px");
+  v.landmark_sigma_m = c.number("video.landmark_sigma_m", v.landmark_sigma_m, 0.0, 1000.0, "m");
+  v.boresight_sigma_rad = c.number("video.boresight_sigma_deg", 0.0, 0.0, 10.0, "deg") * kDegToRad;
+  if (const auto p = c.maybeNumber("video.gate_probability")) {
+    fusion::GateConfig gate;
+    gate.probability = *p;
+    if (!(gate.probability >= 0.5 && gate.probability < 1.0))
+      c.fail("video.gate_probability", std::to_string(*p), "range [0.5, 1)");
+    v.gate = gate;
+  }
+  const std::string camera = resolve(c.text("video.camera", defaultCameraPath()), scenario_path);
+  if (!fs::is_regular_file(camera)) c.fail("video.camera", "'" + camera + "'", "an existing camera asset file");
+  v.camera = loadCamera(camera);
 }
 
 }  // namespace
@@ -305,6 +356,10 @@ LoadedScenario loadScenario(const std::string& path, const std::vector<std::stri
     seg.transition_s = c.number(k + ".transition_s", 5.0);
     t.segments.push_back(seg);
   }
+  loadWheelSpeed(c, s.wss);
+  loadVideo(c, path, s.video);
+  if (t.anchor != fusion::Anchor::Start) s.video.runway = t.runway;
+  s.video.others = out.aerodrome.landmarks;
   loadRenderConditions(c, s.seed, out.render);
   c.rejectUnknownKeys();
   try {

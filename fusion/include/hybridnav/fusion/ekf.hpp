@@ -2,42 +2,74 @@
 /// \file
 /// The error-state EKF (thesis 5.2.2): one generic measurement update in
 /// Joseph form with a chi-square innovation gate, and the Filter holding the
-/// error state of error_state.hpp, its covariance and the satellites whose
-/// pseudorange biases are states.
+/// error state of error_state.hpp, its covariance, its time of validity and
+/// the augmented state blocks that sensors add and remove at run time.
 ///
-/// A measurement model is a value type with
+/// A measurement model is a value type (measurement.hpp) with
+///   Eigen::VectorXd predict(const InsState& nav, const Eigen::VectorXd& x, const StateLayout& layout) const;
 ///   Linearization linearize(const InsState& nav, const Eigen::VectorXd& x, const StateLayout& layout) const;
-/// returning the residual z - h(estimate), the compact Jacobian H (m x k) of
-/// h w.r.t. the error state (columns `columns` of the full state) and R (m x m)
-/// (OpenVINS' EKFUpdate style: the update places the compact H in the full state).
+/// linearize returns the residual z - h(estimate), the compact Jacobian H
+/// (m x k) of h w.r.t. the error state (columns `columns` of the full state)
+/// and R (m x m) (OpenVINS' EKFUpdate style: the update places the compact H
+/// in the full state).
 ///
 /// The residual is formed at the estimate nav "-" x (removeError), and H is
 /// the derivative of the prediction w.r.t. the error state there, so the
 /// update is x+ = x + K (z - h(x)) (thesis eqs. 5.9-5.12) for the open loop
 /// as well as for the closed loop (where x's INS part is zero after feedback).
+///
+/// Augmented blocks. After the idx::kFixedSize fixed states come named
+/// blocks (a satellite's pseudorange bias "sat.G05", a wheel's scale factor
+/// "wss.3.scale", the aerodrome survey offset "video.survey"), each state an
+/// independent first-order Gauss-Markov process (thesis eq. 3.31) or a
+/// random constant, decoupled from every other state in F: they enter the
+/// measurements only. One mechanism serves every sensor.
 #include <Eigen/Core>
 #include <cstdint>
+#include <limits>
+#include <map>
 #include <optional>
+#include <string>
+#include <string_view>
 #include <vector>
 
 #include "hybridnav/fusion/error_dynamics.hpp"
 #include "hybridnav/fusion/error_state.hpp"
-#include "hybridnav/fusion/gnss_ephemeris.hpp"
 #include "hybridnav/fusion/ins.hpp"
 
 namespace hybridnav::fusion {
 
-/// Which satellite's pseudorange bias sits at which index (idx::kFixedSize + i).
+/// An augmented block to add: its states' initial value and one-sigma
+/// (uncorrelated with the rest), and their process model.
+struct BlockSpec {
+  std::string name;
+  Eigen::VectorXd x0;     ///< initial value of each state (unit of the state)
+  Eigen::VectorXd sigma0; ///< initial one-sigma of each state
+  /// Correlation time of every state of the block; +infinity: random constant.
+  double tau_s = std::numeric_limits<double>::infinity();
+  /// Stationary one-sigma of each state (Gauss-Markov only; ignored for a constant).
+  Eigen::VectorXd stationary_sigma;
+  /// Throws std::invalid_argument naming the block and what is wrong.
+  void validate() const;
+};
+
+/// Where the fixed states end and the augmented blocks sit, in state order.
 class StateLayout {
  public:
-  /// Index of the satellite's bias state, std::nullopt if it has none.
-  std::optional<Eigen::Index> satelliteIndex(const gnss::SatelliteId& id) const;
-  const std::vector<gnss::SatelliteId>& satellites() const { return satellites_; }
-  Eigen::Index size() const { return idx::kFixedSize + static_cast<Eigen::Index>(satellites_.size()); }
+  struct Block {
+    std::string name;
+    Slice slice;
+    double tau_s = std::numeric_limits<double>::infinity();
+    Eigen::VectorXd stationary_sigma;
+  };
+  /// The block's slice, std::nullopt if it has none.
+  std::optional<Slice> block(std::string_view name) const;
+  const std::vector<Block>& blocks() const { return blocks_; }
+  Eigen::Index size() const { return blocks_.empty() ? idx::kFixedSize : blocks_.back().slice.end(); }
 
  private:
   friend class Filter;
-  std::vector<gnss::SatelliteId> satellites_;  // in state order
+  std::vector<Block> blocks_;  // in state order
 };
 
 /// What a measurement model hands to the update.
@@ -47,6 +79,9 @@ struct Linearization {
   std::vector<Eigen::Index> columns;  ///< full-state index of each column of H
   Eigen::MatrixXd R;                  ///< m x m measurement noise covariance
 };
+
+/// Appends the columns of a named slice to a Linearization's column list.
+void appendColumns(std::vector<Eigen::Index>& columns, Slice slice);
 
 /// Chi-square innovation gate.
 struct GateConfig {
@@ -63,6 +98,7 @@ enum class UpdateStatus {
   RejectedByGate,    ///< NIS above the chi-square threshold
   RejectedInvalid,   ///< NaN/inf residual, H or R, wrong sizes or columns, R not symmetric positive definite
   RejectedSingular,  ///< innovation covariance not positive definite
+  RejectedLate,      ///< time of validity before the filter's time (out of order)
 };
 const char* updateStatusName(UpdateStatus status);
 
@@ -70,9 +106,11 @@ struct UpdateResult {
   UpdateStatus status = UpdateStatus::RejectedInvalid;
   bool accepted() const { return status == UpdateStatus::Accepted; }
   /// Normalised innovation squared y^T S^-1 y (NaN when it could not be formed).
-  double nis = 0.0;
+  double nis = std::numeric_limits<double>::quiet_NaN();
   int dof = 0;
-  double threshold = 0.0;  ///< chi-square quantile used (infinity when the gate is off)
+  double threshold = 0.0;    ///< chi-square quantile used (infinity when the gate is off)
+  Eigen::VectorXd innovation;  ///< y = z - h (empty when the linearization was invalid)
+  Eigen::MatrixXd S;           ///< innovation covariance H P H^T + R (empty when not formed)
 };
 
 /// Quantile of the chi-square distribution with `dof` degrees of freedom
@@ -92,80 +130,107 @@ UpdateResult ekfUpdate(Eigen::VectorXd& x, Eigen::MatrixXd& P, const Linearizati
 
 struct FilterConfig {
   ProcessNoiseConfig noise;
-  GateConfig gate;
+  GateConfig gate;  ///< default gate of sensors that do not set their own
   void validate() const;
 };
 
-/// Counts of update outcomes.
-struct UpdateCounts {
+/// Outcomes and innovation statistics of one sensor's updates.
+struct SensorStatistics {
   std::uint64_t accepted = 0;
   std::uint64_t rejected_gate = 0;
   std::uint64_t rejected_invalid = 0;
   std::uint64_t rejected_singular = 0;
+  std::uint64_t rejected_late = 0;  ///< older than the filter's time, not processed
+  double nis_sum = 0.0;             ///< over accepted updates
+  std::uint64_t dof_sum = 0;        ///< over accepted updates
+  /// Accepted updates whose NIS exceeds the 95 % chi-square quantile of
+  /// their dof (about 5 % for a consistent filter).
+  std::uint64_t nis_above_95 = 0;
+  std::uint64_t total() const {
+    return accepted + rejected_gate + rejected_invalid + rejected_singular + rejected_late;
+  }
+  /// Mean NIS per degree of freedom of the accepted updates (1 when consistent; NaN without any).
+  double meanNisPerDof() const {
+    return dof_sum ? nis_sum / static_cast<double>(dof_sum) : std::numeric_limits<double>::quiet_NaN();
+  }
+  void add(const UpdateResult& result);
+  void merge(const SensorStatistics& other);
 };
+using UpdateStatistics = std::map<std::string, SensorStatistics>;
 
 /// The error-state filter: x (error state of error_state.hpp, open loop: the
-/// INS errors and the sensor/clock/range biases), P, and the satellites with
-/// bias states. It does not own the INS.
+/// INS errors and the sensor/clock biases, then the augmented blocks), P, the
+/// time of validity of both, and each sensor's update statistics. It does
+/// not own the INS.
 class Filter {
  public:
-  /// x0 and P0 of the idx::kFixedSize fixed states (no satellites yet).
-  /// Throws std::invalid_argument on a wrong size, a non-finite value, P0 not
-  /// symmetric positive semi-definite, or an invalid config.
-  Filter(const Eigen::VectorXd& x0, const Eigen::MatrixXd& P0, const FilterConfig& config);
+  /// x0 and P0 of the idx::kFixedSize fixed states (no blocks yet), valid at
+  /// t0_s (seconds since scenario start). Throws std::invalid_argument on a
+  /// wrong size, a non-finite value, P0 not symmetric positive semi-definite,
+  /// or an invalid config.
+  Filter(const Eigen::VectorXd& x0, const Eigen::MatrixXd& P0, const FilterConfig& config, double t0_s = 0.0);
 
   const Eigen::VectorXd& x() const { return x_; }
   const Eigen::MatrixXd& P() const { return P_; }
+  double time_s() const { return t_s_; }
   const StateLayout& layout() const { return layout_; }
   const FilterConfig& config() const { return config_; }
-  const UpdateCounts& counts() const { return counts_; }
+  const UpdateStatistics& statistics() const { return statistics_; }
 
-  /// Appends a pseudorange bias state for `id` with value `bias_m` and
-  /// variance sigma^2, uncorrelated with the rest (a newly tracked satellite).
-  /// Its Gauss-Markov model keeps the stationary sigma `stationary_sigma_m`
-  /// (the bias of a low satellite is larger than that of a high one, thesis
-  /// 3.2.1), by default config().noise.pseudorange_bias_sigma_m.
-  /// Throws std::invalid_argument if it is already there or a sigma is not finite > 0.
-  void addSatellite(const gnss::SatelliteId& id, double sigma_m, double bias_m = 0.0,
-                    std::optional<double> stationary_sigma_m = std::nullopt);
-  /// Removes the satellite's state and its rows and columns of P (a set or
-  /// lost satellite; marginalising a Gaussian is dropping its rows). Returns
-  /// false if it had none.
-  bool removeSatellite(const gnss::SatelliteId& id);
+  /// Appends a block (state order: after the last one). Throws
+  /// std::invalid_argument if a block of that name exists or the spec is invalid.
+  void addBlock(const BlockSpec& spec);
+  /// Removes the block's states and their rows and columns of P (marginalising
+  /// a Gaussian is dropping its rows). Returns false if there is no such block.
+  bool removeBlock(std::string_view name);
 
   /// x = Phi x, P = Phi P Phi^T + Q_d over dt, F linearised at `input`
-  /// (thesis eqs. 5.7, 5.8). The satellite biases are decoupled in F, so only
-  /// the 18 fixed states are discretised (series of discretise()) and the
-  /// biases exactly: about 25 us at 20 satellites (Release, one core), so
-  /// call it at 1-10 Hz with f_w_mps2 the mean specific force rather than at
-  /// the IMU rate. Throws std::invalid_argument for dt < 0 or non-finite.
+  /// (thesis eqs. 5.7, 5.8), and the time advances by dt. The blocks are
+  /// decoupled in F, so only the 18 fixed states are discretised
+  /// (discretise()) and the blocks exactly: about 25 us at 20 satellites
+  /// (Release, one core), so call it at 1-10 Hz with f_w_mps2 the mean
+  /// specific force rather than at the IMU rate. Throws
+  /// std::invalid_argument for dt < 0 or non-finite.
   void predict(double dt_s, const ErrorDynamicsInput& input);
 
-  /// One measurement update of a model (see the file comment); counted.
+  /// One measurement update of the sensor `sensor`, valid at `t_s`, with the
+  /// sensor's gate (default: config().gate); counted in statistics()[sensor].
+  /// A time of validity before time_s() (beyond 1 us) is refused
+  /// (RejectedLate) without touching x and P.
+  UpdateResult update(const std::string& sensor, double t_s, const Linearization& lin,
+                      const std::optional<GateConfig>& gate = std::nullopt);
+  /// The same for a model (see the file comment).
   template <class Model>
-  UpdateResult update(const Model& model, const InsState& nav) {
-    return update(model.linearize(nav, x_, layout_));
+  UpdateResult update(const std::string& sensor, double t_s, const Model& model, const InsState& nav,
+                      const std::optional<GateConfig>& gate = std::nullopt) {
+    if (late(t_s)) return refuseLate(sensor);
+    return update(sensor, t_s, model.linearize(nav, x_, layout_), gate);
   }
-  UpdateResult update(const Linearization& lin);
 
-  /// Closed-loop feedback (the thesis runs open loop, 5.1.2; issue 3 asks
-  /// for both). Call after the caller has put the estimate into the INS
-  /// (Ins::setState(removeError(nav, x()))): the INS errors (idx::kIns) are
-  /// zeroed. With `sensor_biases` the gyro and accelerometer bias states are
-  /// zeroed too, the caller having added them to its IMU compensation
-  /// (increments minus b dt); the states are then the residual biases. P is
-  /// unchanged: the reset Jacobian is I to first order (the attitude and
-  /// position parts are I - [dx/2 x], negligible at filter error sizes).
-  /// The clock and pseudorange biases are not INS quantities and stay.
+  /// Closed-loop feedback (the thesis runs open loop, 5.1.2). Call after the
+  /// caller has put the estimate into the INS (Ins::setState(removeError(nav,
+  /// x()))): the INS errors (idx::kIns) are zeroed. With `sensor_biases` the
+  /// gyro and accelerometer bias states are zeroed too, the caller having
+  /// added them to its IMU compensation (increments minus b dt); the states
+  /// are then the residual biases. P is unchanged: the reset Jacobian is I to
+  /// first order (the attitude and position parts are I - [dx/2 x],
+  /// negligible at filter error sizes). The clock biases and the blocks are
+  /// not INS quantities and stay.
   void resetErrors(bool sensor_biases);
 
+  static constexpr double kTimeTolerance_s = 1e-6;
+  /// Whether a time of validity lies before the filter's time.
+  bool late(double t_s) const { return !(t_s >= t_s_ - kTimeTolerance_s); }
+
  private:
+  UpdateResult refuseLate(const std::string& sensor);
+
   FilterConfig config_;
   Eigen::VectorXd x_;
   Eigen::MatrixXd P_;
+  double t_s_ = 0.0;
   StateLayout layout_;
-  std::vector<double> bias_stationary_sigma_m_;  // per satellite, in state order
-  UpdateCounts counts_;
+  UpdateStatistics statistics_;
 };
 
 }  // namespace hybridnav::fusion

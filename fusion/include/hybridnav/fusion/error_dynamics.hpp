@@ -23,7 +23,11 @@
 ///              + C_b2w n_g                                           (thesis eqs. 5.24, C.94)
 ///   bg'      = -bg / tau_g + u_g,  ba' = -ba / tau_a + u_a           (thesis eq. 5.28)
 ///   cb'      = cd + u_phi,  cd' = u_f                                (thesis eq. 5.29)
-///   b_i'     = -b_i / tau_b + u_b                                    (thesis eq. 5.30)
+///
+/// The augmented blocks after the fixed states (pseudorange biases, thesis
+/// eq. 5.30, and the sensors' own states) are decoupled first-order
+/// Gauss-Markov processes that the Filter discretises exactly (ekf.hpp); F
+/// and Q here are those of the idx::kFixedSize fixed states.
 ///
 /// Gyro scale factor and misalignment (thesis eqs. 3.2, 3.3, Table 5:
 /// measured = (I + S + M) true, S diagonal and M off-diagonal, random
@@ -95,8 +99,6 @@ struct ProcessNoiseConfig {
   double accel_bias_sigma_mps2 = 0.0;  ///< stationary 1 sigma of the Gauss-Markov accel bias, m/s^2
   double accel_bias_tau_s = 3600.0;
   gnss::ReceiverClockSpec clock;              ///< two-state clock (h0, h_-2)
-  double pseudorange_bias_sigma_m = 0.0;      ///< stationary 1 sigma of each b_GNSS,i, m
-  double pseudorange_bias_tau_s = 3600.0;     ///< thesis 5.4.1.8: the longest correlation time of the sources
   double baro_noise_sigma_m = 0.0;            ///< baro altimeter white noise, 1 sigma, m
   double baro_period_s = 1.0;                 ///< baro sample period (white density = sigma^2 * period)
   double position_angle_noise_density = 0.0;  ///< rad/sqrt(s), thesis 5.4.2 ("implementation errors")
@@ -129,13 +131,11 @@ struct ErrorDynamicsInput {
   Eigen::Vector3d omega_ib_b_radps = Eigen::Vector3d::Zero();
 };
 
-/// Continuous-time F (n x n, n >= idx::kFixedSize; states from kFixedSize on
-/// are pseudorange biases).
-Eigen::MatrixXd errorDynamicsMatrix(const ErrorDynamicsInput& input, const ProcessNoiseConfig& noise, Eigen::Index n);
+/// Continuous-time F of the fixed states (idx::kFixedSize square).
+Eigen::MatrixXd errorDynamicsMatrix(const ErrorDynamicsInput& input, const ProcessNoiseConfig& noise);
 
-/// Continuous-time G Q_c G^T (n x n), units of (state unit)^2 / s.
-Eigen::MatrixXd continuousProcessNoise(const ErrorDynamicsInput& input, const ProcessNoiseConfig& noise,
-                                       Eigen::Index n);
+/// Continuous-time G Q_c G^T of the fixed states, units of (state unit)^2 / s.
+Eigen::MatrixXd continuousProcessNoise(const ErrorDynamicsInput& input, const ProcessNoiseConfig& noise);
 
 struct DiscreteModel {
   Eigen::MatrixXd Phi;
@@ -143,11 +143,14 @@ struct DiscreteModel {
 };
 /// Series order of discretise().
 inline constexpr int kDiscretisationOrder = 4;
-/// Phi = sum_{k<=4} (F dt)^k / k! and the same-order series of the Van Loan
-/// integral Q_d = int_0^dt e^{F s} Q_c e^{F^T s} ds (thesis eq. 5.8 needs
-/// both; the thesis does not say how it discretises). Valid while |F| dt << 1;
-/// the fastest modes of this F are the baro loop's (1/tau ~ 0.05 1/s), so
-/// dt up to a few seconds. Q_d is symmetric to the last bit.
+/// Phi = e^{F dt} and the Van Loan integral Q_d = int_0^dt e^{F s} Q_c
+/// e^{F^T s} ds (thesis eq. 5.8 needs both; the thesis does not say how it
+/// discretises): the order-4 series over dt / 2^k, with k the smallest for
+/// which max |F_ii| dt / 2^k <= 1/4, then k doublings Phi(2h) = Phi(h)^2,
+/// Q_d(2h) = Phi(h) Q_d(h) Phi(h)^T + Q_d(h) (scaling and squaring, Moler and
+/// Van Loan 2003). Usually k = 0 (the slowest modes here are the baro loop's,
+/// 1/tau ~ 0.05 1/s); a sensor bias of correlation time 1 ms takes k = 9 at
+/// dt = 0.1 s, where the plain series diverged. Q_d is symmetric to the last bit.
 DiscreteModel discretise(const Eigen::MatrixXd& F, const Eigen::MatrixXd& Qc, double dt_s);
 
 }  // namespace hybridnav::fusion

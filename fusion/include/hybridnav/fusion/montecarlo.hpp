@@ -17,7 +17,7 @@ namespace hybridnav::fusion {
 struct MonteCarloOptions {
   int runs = 100;
   int threads = 0;  ///< 0: every core
-  RunOptions run;   ///< sensors etc. (its progress callback is not used)
+  RunOptions run;   ///< sensors etc. (its progress callback is not used; source files of the first run only)
   /// Called after each finished run with (finished, total), from worker threads (serialised).
   std::function<void(int, int)> progress;
 };

@@ -22,11 +22,15 @@
 /// taken as -los^T, which ignores the change of the travel time with the
 /// receiver position (relative 1e-5, receiveGeometry's comment).
 #include <Eigen/Core>
+#include <string>
 
 #include "hybridnav/fusion/ekf.hpp"
 #include "hybridnav/fusion/gnss_ephemeris.hpp"
 
 namespace hybridnav::fusion {
+
+/// Name of the state block of a satellite's correlated pseudorange error b_GNSS,i ("sat.G05").
+std::string satelliteBlockName(const gnss::SatelliteId& id);
 
 struct PseudorangeModel {
   gnss::KeplerEphemeris ephemeris;
@@ -39,9 +43,9 @@ struct PseudorangeModel {
   /// bias state), m.
   double sigma_m = 1.0;
 
-  /// Predicted pseudorange (m) for INS state `nav` and error state `x`:
+  /// Predicted pseudorange (m, size 1) for INS state `nav` and error state `x`:
   /// rho(removeError(nav, x)) + x[c b_H] + x[b_i] (b_i = 0 if the satellite has no state).
-  double predict(const InsState& nav, const Eigen::VectorXd& x, const StateLayout& layout) const;
+  Eigen::VectorXd predict(const InsState& nav, const Eigen::VectorXd& x, const StateLayout& layout) const;
   /// Residual, compact H (columns dtheta_x, dtheta_y, dh, c b_H and b_i when
   /// it exists) and R = sigma^2. Throws std::invalid_argument if x is shorter
   /// than idx::kFixedSize (a caller bug); a NaN pseudorange gives a NaN

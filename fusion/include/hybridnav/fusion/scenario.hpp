@@ -11,6 +11,8 @@
 #include "hybridnav/fusion/imu.hpp"
 #include "hybridnav/fusion/ins.hpp"
 #include "hybridnav/fusion/trajectory.hpp"
+#include "hybridnav/fusion/video_source.hpp"
+#include "hybridnav/fusion/wheel_speed.hpp"
 
 namespace hybridnav::fusion {
 
@@ -66,6 +68,8 @@ struct Scenario {
   bool baro_errors = true;
   BaroLoopConfig baro_loop;
   GnssScenario gnss;
+  WheelSpeedSpec wss;  ///< errors also need sim.errors
+  VideoSpec video;     ///< errors also need sim.errors; runway and camera set by the loader
   /// Closed loop: the filter's INS errors and sensor biases are fed back
   /// into the INS and the IMU compensation at every GNSS epoch. Open loop
   /// (the thesis, 5.1.2): the INS runs free and only the output is corrected.
@@ -87,6 +91,8 @@ struct Scenario {
   bool baroErrorsOn() const { return sim_errors && baro_errors; }
   bool initErrorsOn() const { return sim_errors && init_errors; }
   bool gnssErrorsOn() const { return sim_errors && gnss.errors; }
+  bool wssErrorsOn() const { return sim_errors && wss.errors; }
+  bool videoErrorsOn() const { return sim_errors && video.errors; }
   void validate() const;
 };
 

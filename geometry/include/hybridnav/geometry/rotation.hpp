@@ -43,6 +43,25 @@ inline Eigen::Matrix3d rotationVectorToMatrix(const Eigen::Vector3d& phi) {
   return Eigen::Matrix3d::Identity() + a * k + b * k * k;
 }
 
+/// Left Jacobian of SO(3) at the rotation vector `phi` (rad): exp([(phi + d) x])
+/// = exp([(J_l(phi) d) x]) exp([phi x]) to first order in d (Barfoot 2017,
+/// State Estimation for Robotics, 7.1.5). Series below 1e-4 rad.
+inline Eigen::Matrix3d leftJacobian(const Eigen::Vector3d& phi) {
+  const double angle2 = phi.squaredNorm();
+  double a = 0.0;
+  double b = 0.0;
+  if (angle2 < 1e-8) {
+    a = 0.5 - angle2 / 24.0;
+    b = 1.0 / 6.0 - angle2 / 120.0;
+  } else {
+    const double angle = std::sqrt(angle2);
+    a = (1.0 - std::cos(angle)) / angle2;
+    b = (angle - std::sin(angle)) / (angle2 * angle);
+  }
+  const Eigen::Matrix3d k = skew(phi);
+  return Eigen::Matrix3d::Identity() + a * k + b * k * k;
+}
+
 /// Unit quaternion of the rotation vector `phi` (rad).
 inline Eigen::Quaterniond rotationVectorToQuaternion(const Eigen::Vector3d& phi) {
   const double angle2 = phi.squaredNorm();

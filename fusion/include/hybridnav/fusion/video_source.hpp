@@ -1,0 +1,105 @@
+#pragma once
+/// \file
+/// What a video sensor of a scenario looks at and how its angles are turned
+/// into filter measurements, shared by the geometry simulator
+/// (simulated_sources.hpp) and the image-based source of pipeline/: the
+/// landmarks in ECEF (the landing runway's threshold corners exactly as the
+/// renderer draws them, and the aerodrome asset's other points), the camera,
+/// the noise and timing settings (thesis 4.1.8, 6.2.1.4), and the filter's
+/// prediction of a landmark's pixel with its covariance (a tracker's prior).
+#include <Eigen/Core>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "hybridnav/fusion/earth.hpp"
+#include "hybridnav/fusion/ekf.hpp"
+#include "hybridnav/fusion/measurement.hpp"
+#include "hybridnav/fusion/video_model.hpp"
+#include "hybridnav/geometry/camera.hpp"
+#include "hybridnav/geometry/runway.hpp"
+
+namespace hybridnav::fusion {
+
+/// Which landmarks the video sensor measures.
+enum class LandmarkSet {
+  Far,      ///< the far-end corners (the runway's "horizon" corners of thesis 6.4.3)
+  Corners,  ///< the four threshold corners
+  All,      ///< the corners and the aerodrome asset's other landmarks
+};
+std::optional<LandmarkSet> parseLandmarkSet(const std::string& text);
+const char* landmarkSetName(LandmarkSet set);
+
+enum class VideoModelKind { Pinhole, Thesis };
+
+/// A named point, ECEF m.
+struct PointE {
+  std::string name;
+  Eigen::Vector3d position_e = Eigen::Vector3d::Zero();
+};
+
+/// The landing runway's threshold corners near_left, near_right, far_left,
+/// far_right (left and right as seen on approach): in the NED frame of the
+/// landing threshold, threshold and opposite threshold on the centreline at
+/// their own heights, half the width along down x (threshold -> end), as
+/// render::thresholdCorners draws them; then exactly to ECEF.
+std::vector<PointE> runwayCorners_e(const geometry::Runway& landing);
+
+/// The NED frame (to ECEF) at the landing threshold, the frame of the survey offset.
+Eigen::Matrix3d thresholdFrame_n2e(const geometry::Runway& landing);
+
+struct VideoSpec {
+  double rate_hz = 10.0;    ///< thesis 6.2.1.4
+  double noise_px = 3.0;    ///< white pixel noise, one sigma per axis (thesis 4.1.8.4)
+  double latency_s = 0.0;   ///< delivery delay after the capture
+  /// true: stamped with the capture time (the filter fuses it at its time of
+  /// validity); false: treated as if current (stamped at delivery).
+  bool stamp_at_capture = true;
+  LandmarkSet landmarks = LandmarkSet::Corners;
+  VideoModelKind model = VideoModelKind::Pinhole;
+  /// The thesis model's attitude Jacobian: thesis D.40 (true) or the exact chain.
+  bool thesis_attitude_jacobian = true;
+  /// The simulator's geometry: exact (false), or the thesis' own function
+  /// (true; thesis 6.2.1.4 generated its angles with its filter's function).
+  bool simulate_with_thesis_model = false;
+  double max_range_m = 10000.0;   ///< landmarks farther than this are not measured
+  double edge_margin_px = 2.0;    ///< nor those closer than this to the image border
+  /// Per-run survey error of the aerodrome data: one offset of all its points,
+  /// one sigma per NED axis (m); > 0 adds the filter block "video.survey".
+  double landmark_sigma_m = 0.0;
+  /// Per-run camera misalignment, one sigma per axis (rad); > 0 adds "video.boresight".
+  double boresight_sigma_rad = 0.0;
+  std::optional<GateConfig> gate;  ///< std::nullopt: the filter's default
+  bool errors = true;              ///< noise and per-run errors (with sim.errors)
+  geometry::Camera camera;
+  geometry::Runway runway;                      ///< the landing runway (set by the scenario)
+  std::vector<geometry::GeoLandmark> others;    ///< the aerodrome asset's other landmarks
+  /// Throws std::invalid_argument naming the key and the accepted values.
+  void validate() const;
+  /// The landmarks of `landmarks` (aerodrome data, no survey error).
+  std::vector<PointE> landmarkPoints() const;
+};
+
+/// The filter's prediction of a landmark's (distorted) pixel and its
+/// covariance H P H^T through the pinhole model, before the measurement
+/// noise: what a tracker searches around.
+struct PixelPrediction {
+  Eigen::Vector2d uv = Eigen::Vector2d::Zero();
+  Eigen::Matrix2d cov_px2 = Eigen::Matrix2d::Zero();
+  bool in_front = false;
+};
+/// From a prior with a covariance (prior.P non-null); without one the
+/// covariance is zero.
+PixelPrediction predictPixel(const FilterPrior& prior, const geometry::Camera& camera, const Eigen::Vector3d& landmark_e,
+                             const Eigen::Matrix3d& survey_C_n2e);
+
+/// The filter model of a landmark's measured (distorted) pixel with pixel
+/// covariance cov_px2: the pinhole angles, or the thesis' tangents.
+MeasurementModel videoMeasurementModel(
+    const VideoSpec& spec, const PointE& landmark, const Eigen::Vector2d& uv_px, const Eigen::Matrix2d& cov_px2);
+
+/// The thesis model of a landmark (no measurement yet): its position, the
+/// camera mount, the sphere's radius and the Jacobian variant of the spec.
+ThesisVideoModel thesisVideoModel(const VideoSpec& spec, const Eigen::Vector3d& landmark_e);
+
+}  // namespace hybridnav::fusion

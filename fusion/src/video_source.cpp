@@ -1,0 +1,141 @@
+#include "hybridnav/fusion/video_source.hpp"
+
+#include <cmath>
+#include <stdexcept>
+
+#include "hybridnav/fusion/validation.hpp"
+#include "hybridnav/geometry/rotation.hpp"
+#include "hybridnav/geometry/video_measurement.hpp"
+
+namespace hybridnav::fusion {
+
+std::optional<LandmarkSet> parseLandmarkSet(const std::string& text) {
+  if (text == "far") return LandmarkSet::Far;
+  if (text == "corners") return LandmarkSet::Corners;
+  if (text == "all") return LandmarkSet::All;
+  return std::nullopt;
+}
+
+const char* landmarkSetName(LandmarkSet set) {
+  switch (set) {
+    case LandmarkSet::Far:
+      return "far";
+    case LandmarkSet::Corners:
+      return "corners";
+    case LandmarkSet::All:
+      return "all";
+  }
+  return "unknown";
+}
+
+Eigen::Matrix3d thresholdFrame_n2e(const geometry::Runway& landing) {
+  return earth::C_n2e(landing.threshold_lat_rad, landing.threshold_lon_rad);
+}
+
+std::vector<PointE> runwayCorners_e(const geometry::Runway& landing) {
+  const earth::Geodetic origin{landing.threshold_lat_rad, landing.threshold_lon_rad, landing.threshold_h_m};
+  const earth::Geodetic end{landing.end_lat_rad, landing.end_lon_rad, landing.end_h_m};
+  const Eigen::Vector3d end_l = earth::nedOffset(origin, end);
+  const Eigen::Vector3d right = Eigen::Vector3d::UnitZ().cross(end_l.normalized()).normalized();
+  const Eigen::Vector3d half = 0.5 * landing.width_m * right;
+  const Eigen::Vector3d r0 = earth::geodeticToEcef(origin);
+  const Eigen::Matrix3d C = thresholdFrame_n2e(landing);
+  auto toE = [&](const Eigen::Vector3d& p_l) -> Eigen::Vector3d { return r0 + C * p_l; };
+  return {{"near_left", toE(-half)}, {"near_right", toE(half)}, {"far_left", toE(end_l - half)},
+          {"far_right", toE(end_l + half)}};
+}
+
+void VideoSpec::validate() const {
+  requireRange("video.rate_hz", rate_hz, 0.1, 1000.0, "Hz");
+  requireRange("video.noise_px", noise_px, 0.0, 100.0, "px");
+  requireRange("video.latency_s", latency_s, 0.0, 5.0, "s");
+  requireRange("video.max_range_m", max_range_m, 10.0, 1e6, "m");
+  requireRange("video.edge_margin_px", edge_margin_px, 0.0, 1000.0, "px");
+  requireRange("video.landmark_sigma_m", landmark_sigma_m, 0.0, 1000.0, "m");
+  requireRange("video.boresight_sigma_deg", boresight_sigma_rad * geometry::kRadToDeg, 0.0, 10.0, "deg");
+  if (gate) gate->validate();
+  camera.validate();
+}
+
+std::vector<PointE> VideoSpec::landmarkPoints() const {
+  std::vector<PointE> corners = runwayCorners_e(runway);
+  std::vector<PointE> out;
+  for (auto& c : corners)
+    if (landmarks != LandmarkSet::Far || c.name.rfind("far_", 0) == 0) out.push_back(c);
+  if (landmarks == LandmarkSet::All)
+    for (const auto& l : others) out.push_back({l.name, earth::geodeticToEcef({l.lat_rad, l.lon_rad, l.h_m})});
+  return out;
+}
+
+PixelPrediction predictPixel(const FilterPrior& prior, const geometry::Camera& camera, const Eigen::Vector3d& landmark_e,
+                             const Eigen::Matrix3d& survey_C_n2e) {
+  PixelPrediction out;
+  VideoAngleModel model;
+  model.landmark_e = landmark_e;
+  model.mount = camera.mount;
+  model.survey_C_n2e = survey_C_n2e;
+  // The model at the estimate itself: the INS part of the error is zero
+  // there, the blocks (survey offset, boresight) keep their estimates.
+  const StateLayout empty;
+  const StateLayout& layout = prior.layout ? *prior.layout : empty;
+  Eigen::VectorXd x = prior.x ? *prior.x : Eigen::VectorXd::Zero(idx::kFixedSize);
+  seg(x, idx::kIns).setZero();
+  const Linearization lin = model.linearize(prior.estimate, x, layout);
+  const Eigen::Vector2d alpha = -lin.residual;  // residual = 0 - h
+  if (!alpha.allFinite()) return out;
+  out.in_front = true;
+  out.uv = geometry::anglesToPixel(camera.intrinsics, alpha);
+  if (prior.P) {
+    Eigen::Matrix2d J_alpha_uv;
+    geometry::pixelToAngles(camera.intrinsics, out.uv, &J_alpha_uv);
+    const Eigen::Matrix2d J_uv_alpha = J_alpha_uv.inverse();
+    Eigen::Matrix2d cov_alpha = Eigen::Matrix2d::Zero();
+    const auto k = static_cast<Eigen::Index>(lin.columns.size());
+    for (Eigen::Index i = 0; i < k; ++i)
+      for (Eigen::Index j = 0; j < k; ++j)
+        cov_alpha += lin.H.col(i) * (*prior.P)(lin.columns[static_cast<std::size_t>(i)],
+                                                lin.columns[static_cast<std::size_t>(j)]) *
+                     lin.H.col(j).transpose();
+    out.cov_px2 = J_uv_alpha * cov_alpha * J_uv_alpha.transpose();
+  }
+  return out;
+}
+
+MeasurementModel videoMeasurementModel(const VideoSpec& spec, const PointE& landmark, const Eigen::Vector2d& uv_px,
+                                       const Eigen::Matrix2d& cov_px2) {
+  const geometry::CameraIntrinsics& k = spec.camera.intrinsics;
+  Eigen::Matrix2d J;
+  const Eigen::Vector2d alpha = geometry::pixelToAngles(k, uv_px, &J);
+  const Eigen::Matrix2d cov_alpha = J * cov_px2 * J.transpose();
+  if (spec.model == VideoModelKind::Pinhole) {
+    VideoAngleModel m;
+    m.landmark_e = landmark.position_e;
+    m.mount = spec.camera.mount;
+    m.alpha_rad = alpha;
+    m.cov_rad2 = cov_alpha;
+    m.survey_C_n2e = thresholdFrame_n2e(spec.runway);
+    return m;
+  }
+  // The thesis measures (tan alpha_X, tan alpha_Y) = (y, x) of the normalised
+  // image point (4.1.8.3): d tan(a) / d a = 1 + tan(a)^2.
+  ThesisVideoModel m = thesisVideoModel(spec, landmark.position_e);
+  const Eigen::Vector2d tangent(std::tan(alpha.y()), std::tan(alpha.x()));
+  Eigen::Matrix2d J_t;  // d(tan alpha_X, tan alpha_Y) / d(alpha_u, alpha_v)
+  J_t << 0.0, 1.0 + tangent.x() * tangent.x(), 1.0 + tangent.y() * tangent.y(), 0.0;
+  m.tan_alpha = tangent;
+  m.cov = J_t * cov_alpha * J_t.transpose();
+  return m;
+}
+
+ThesisVideoModel thesisVideoModel(const VideoSpec& spec, const Eigen::Vector3d& landmark_e) {
+  ThesisVideoModel m;
+  m.landmark = earth::ecefToGeodetic(landmark_e);
+  m.mount = spec.camera.mount;
+  // The sphere of the thesis: the Gaussian mean radius at the aerodrome.
+  m.earth_radius_m = std::sqrt(earth::meridianRadius(spec.runway.threshold_lat_rad) *
+                               earth::transverseRadius(spec.runway.threshold_lat_rad));
+  m.thesis_attitude_jacobian = spec.thesis_attitude_jacobian;
+  return m;
+}
+
+}  // namespace hybridnav::fusion

@@ -1,0 +1,33 @@
+#pragma once
+/// \file
+/// The per-sensor parts of summary.json and report.md: update outcomes and
+/// innovation statistics (NIS) of each measurement source, pooled over the
+/// runs, the sources' own metrics, and the window in which video is available.
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "hybridnav/fusion/evaluation.hpp"
+#include "hybridnav/fusion/simulation.hpp"
+
+namespace hybridnav::app {
+
+/// Every source's statistics summed over the runs.
+fusion::UpdateStatistics pooledStatistics(const std::vector<fusion::RunResult>& runs);
+
+/// Each source's metrics over the runs: counts summed, times (names ending
+/// in _t_s) the earliest, per-run draws (survey offset, boresight) as their
+/// RMS over the runs.
+std::map<std::string, std::map<std::string, double>> pooledSourceMetrics(const std::vector<fusion::RunResult>& runs);
+
+/// `"sensor_updates": {...}, "sources": {...}, "updates": {...}` members of summary.json (no trailing comma).
+std::string sensorStatisticsJson(const std::vector<fusion::RunResult>& runs);
+
+/// The report's table of update outcomes and NIS per sensor, and its reading.
+std::string sensorStatisticsMarkdown(const std::vector<fusion::RunResult>& runs);
+
+/// The part of the run in which the video sensor sees a landmark: from the
+/// earliest first measurement over the runs to t_end_s; none without video.
+std::optional<fusion::Window> videoWindow(const std::vector<fusion::RunResult>& runs, double t_end_s);
+
+}  // namespace hybridnav::app

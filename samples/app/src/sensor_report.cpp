@@ -1,0 +1,116 @@
+#include "hybridnav/app/sensor_report.hpp"
+
+#include <cmath>
+#include <cstdio>
+#include <sstream>
+
+#include "hybridnav/app/results.hpp"
+#include "hybridnav/fusion/ekf.hpp"
+
+namespace hybridnav::app {
+
+fusion::UpdateStatistics pooledStatistics(const std::vector<fusion::RunResult>& runs) {
+  fusion::UpdateStatistics pooled;
+  for (const auto& r : runs)
+    for (const auto& [sensor, stats] : r.statistics) pooled[sensor].merge(stats);
+  return pooled;
+}
+
+std::map<std::string, std::map<std::string, double>> pooledSourceMetrics(const std::vector<fusion::RunResult>& runs) {
+  std::map<std::string, std::map<std::string, double>> out;
+  std::map<std::string, std::map<std::string, std::size_t>> counts;
+  for (const auto& r : runs)
+    for (const auto& [source, outputs] : r.source_outputs)
+      for (const auto& [name, value] : outputs.metrics) {
+        double& v = out[source][name];
+        std::size_t& n = counts[source][name];
+        const bool time = name.size() > 4 && name.compare(name.size() - 4, 4, "_t_s") == 0;
+        const bool draw = name.rfind("survey_", 0) == 0 || name.rfind("boresight_", 0) == 0;
+        if (time) {
+          if (value >= 0.0 && (n == 0 || value < v || v < 0.0)) v = value;
+          if (n == 0 && value < 0.0) v = value;
+        } else if (draw) {
+          v += value * value;
+        } else {
+          v += value;
+        }
+        ++n;
+      }
+  for (auto& [source, metrics] : out)
+    for (auto& [name, v] : metrics)
+      if (name.rfind("survey_", 0) == 0 || name.rfind("boresight_", 0) == 0)
+        v = std::sqrt(v / static_cast<double>(counts[source][name]));
+  return out;
+}
+
+std::string sensorStatisticsJson(const std::vector<fusion::RunResult>& runs) {
+  const fusion::UpdateStatistics pooled = pooledStatistics(runs);
+  std::ostringstream j;
+  j << "  \"sensor_updates\": {";
+  bool first = true;
+  std::uint64_t accepted = 0, gated = 0, invalid = 0, late = 0;
+  for (const auto& [sensor, s] : pooled) {
+    j << (first ? "" : ",") << "\n    \"" << jsonEscape(sensor) << "\": {\"accepted\": " << s.accepted
+      << ", \"rejected_gate\": " << s.rejected_gate << ", \"rejected_invalid\": " << s.rejected_invalid + s.rejected_singular
+      << ", \"rejected_late\": " << s.rejected_late << ", \"nis_mean_per_dof\": " << jsonNumber(s.meanNisPerDof())
+      << ", \"nis_above_95_share\": "
+      << jsonNumber(s.accepted ? static_cast<double>(s.nis_above_95) / static_cast<double>(s.accepted) : std::nan(""))
+      << "}";
+    first = false;
+    accepted += s.accepted;
+    gated += s.rejected_gate;
+    invalid += s.rejected_invalid + s.rejected_singular;
+    late += s.rejected_late;
+  }
+  j << (first ? "" : "\n  ") << "},\n  \"sources\": {";
+  first = true;
+  for (const auto& [source, metrics] : pooledSourceMetrics(runs)) {
+    j << (first ? "" : ",") << "\n    \"" << jsonEscape(source) << "\": {";
+    bool first_metric = true;
+    for (const auto& [name, v] : metrics) {
+      j << (first_metric ? "" : ", ") << "\"" << jsonEscape(name) << "\": " << jsonNumber(v);
+      first_metric = false;
+    }
+    j << "}";
+    first = false;
+  }
+  j << (first ? "" : "\n  ") << "},\n  \"updates\": {\"accepted\": " << accepted << ", \"rejected_gate\": " << gated
+    << ", \"rejected_invalid\": " << invalid << ", \"rejected_late\": " << late << "}";
+  return j.str();
+}
+
+std::string sensorStatisticsMarkdown(const std::vector<fusion::RunResult>& runs) {
+  const fusion::UpdateStatistics pooled = pooledStatistics(runs);
+  if (pooled.empty()) return "";
+  std::ostringstream md;
+  md << "\n## Updates by sensor\n\n"
+     << "Outcome of every measurement update over " << (runs.size() == 1 ? "the run" : "all runs")
+     << " (gate: chi-square at the sensor's probability), and the normalised innovation squared (NIS) of the "
+        "accepted ones: a consistent filter gives a mean NIS per degree of freedom near 1 and about 5 % of the "
+        "updates above the 95 % chi-square quantile of their dof.\n\n"
+     << "| sensor | updates | accepted | gated | invalid | late | mean NIS / dof | NIS above 95 % quantile |\n"
+     << "|---|---|---|---|---|---|---|---|\n";
+  for (const auto& [sensor, s] : pooled) {
+    char line[256];
+    const double share = s.accepted ? 100.0 * static_cast<double>(s.nis_above_95) / static_cast<double>(s.accepted)
+                                    : std::nan("");
+    std::snprintf(line, sizeof line, "| %s | %llu | %llu | %llu | %llu | %llu | %.2f | %.1f %% |\n", sensor.c_str(),
+                  static_cast<unsigned long long>(s.total()), static_cast<unsigned long long>(s.accepted),
+                  static_cast<unsigned long long>(s.rejected_gate),
+                  static_cast<unsigned long long>(s.rejected_invalid + s.rejected_singular),
+                  static_cast<unsigned long long>(s.rejected_late), s.meanNisPerDof(), share);
+    md << line;
+  }
+  return md.str();
+}
+
+std::optional<fusion::Window> videoWindow(const std::vector<fusion::RunResult>& runs, double t_end_s) {
+  const auto metrics = pooledSourceMetrics(runs);
+  const auto video = metrics.find("video");
+  if (video == metrics.end()) return std::nullopt;
+  const auto first = video->second.find("first_visible_t_s");
+  if (first == video->second.end() || !(first->second >= 0.0) || first->second >= t_end_s) return std::nullopt;
+  return fusion::Window{"video", first->second, t_end_s};
+}
+
+}  // namespace hybridnav::app
