@@ -110,7 +110,7 @@ TEST_CASE("run's report: verdict first, no across-run consistency, no spurious d
   CHECK(md.find("95 % north error <= 130 m") != std::string::npos);
   // One run supports its errors, the filter's sigma, the update counts ...
   CHECK(md.find("RMS error / RMS filter sigma") != std::string::npos);
-  CHECK(md.find("Filter updates: ") != std::string::npos);
+  CHECK(md.find("## Updates by sensor") != std::string::npos);
   // ... and no statistic across runs.
   CHECK(md.find("smallest 10 s window") == std::string::npos);
   CHECK(md.find("NEES") == std::string::npos);
