@@ -1,6 +1,13 @@
 #include "hybridnav/fusion/measurement.hpp"
 
+#include <limits>
+
 namespace hybridnav::fusion {
+
+double EpochClock::next_s() const {
+  const double t = t0_ + static_cast<double>(k_) * period_;
+  return t <= end_ + 1e-9 ? t : std::numeric_limits<double>::infinity();
+}
 
 Eigen::VectorXd predictMeasurement(const MeasurementModel& model, const InsState& nav, const Eigen::VectorXd& x,
                                    const StateLayout& layout) {

@@ -13,8 +13,6 @@ namespace hybridnav::fusion {
 
 namespace {
 
-constexpr double kInf = std::numeric_limits<double>::infinity();
-
 /// Variance factor (1 + a) / (1 - a) of the white sequence with the zero-frequency
 /// power of a sampled first-order Gauss-Markov process of lag-one correlation a.
 double correlatedNoiseFactor(double a) { return (1.0 + a) / (1.0 - a); }
@@ -49,11 +47,6 @@ std::string number(double v, int decimals = 4) {
 }
 
 }  // namespace
-
-double EpochClock::next_s() const {
-  const double t = t0_ + static_cast<double>(k_) * period_;
-  return t <= end_ + 1e-9 ? t : kInf;
-}
 
 // ---------------------------------------------------------------------------
 // GNSS

@@ -21,19 +21,6 @@
 
 namespace hybridnav::fusion {
 
-/// Epoch times t0 + k / rate up to t_end (seconds since scenario start).
-class EpochClock {
- public:
-  EpochClock(double t0_s, double rate_hz, double t_end_s) : t0_(t0_s), period_(1.0 / rate_hz), end_(t_end_s) {}
-  double next_s() const;
-  void advance() { ++k_; }
-  long index() const { return k_; }
-
- private:
-  double t0_, period_, end_;
-  long k_ = 0;
-};
-
 /// Tightly coupled GNSS: the scenario's pseudorange simulator, epochs at
 /// gnss.rate_hz, every satellite's correlated error a state block added when
 /// it is first tracked (with its own stationary sigma) and removed when it
