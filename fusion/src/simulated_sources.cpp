@@ -272,24 +272,17 @@ MeasurementBatch VideoGeometrySource::measure(const FilterPrior& prior) {
   for (const PointE& landmark : landmarks_) {
     // The world is where the aerodrome data say, plus the run's survey error.
     const Eigen::Vector3d true_e = landmark.position_e + survey_C_n2e_ * survey_offset_n_m_;
-    const Eigen::Vector3d p_c = R_bore * landmarkInCamera(truth, spec_.camera.mount, true_e);
-    if (!(p_c.z() > 0.0) || p_c.norm() > spec_.max_range_m) continue;
-    Eigen::Vector2d truth_uv;
+    // Seen by the real (misaligned) camera.
+    const auto visible = visiblePixel(spec_, R_bore * landmarkInCamera(truth, spec_.camera.mount, true_e));
+    if (!visible) continue;
+    Eigen::Vector2d truth_uv = *visible;
     if (spec_.simulate_with_thesis_model) {
       // Thesis 6.2.1.4: the angles from its own observation function.
       const ThesisVideoModel thesis = thesisVideoModel(spec_, true_e);
       const SensorPose pose = cameraSensorPose(truth, spec_.camera.mount);
       const Eigen::Vector2d tangent = thesis.function(pose.position, pose.euler_rad);
       truth_uv = geometry::anglesToPixel(k, {std::atan(tangent.y()), std::atan(tangent.x())});
-    } else {
-      const auto uv = k.project(p_c);
-      if (!uv) continue;
-      truth_uv = *uv;
     }
-    const double m = spec_.edge_margin_px;
-    if (!(truth_uv.x() >= m - 0.5 && truth_uv.x() <= k.width - 0.5 - m && truth_uv.y() >= m - 0.5 &&
-          truth_uv.y() <= k.height - 0.5 - m))
-      continue;
     const double n_u = noise_.normal(), n_v = noise_.normal();
     const Eigen::Vector2d uv = errors_on_ ? truth_uv + spec_.noise_px * Eigen::Vector2d(n_u, n_v) : truth_uv;
     const double sigma = std::max(spec_.noise_px, 0.01);

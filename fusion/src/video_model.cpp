@@ -135,7 +135,7 @@ SensorPose cameraSensorPose(const InsState& state, const geometry::CameraMount& 
 }
 
 Eigen::Vector2d ThesisVideoModel::function(const earth::Geodetic& sensor, const Eigen::Vector3d& euler_rad,
-                                           Eigen::Matrix<double, 2, 6>* jacobian) const {
+                                           Eigen::Matrix<double, 2, 6>* partials, bool printed) const {
   // Thesis eqs. 5.52-5.98, with its symbols: lambda latitude, phi longitude,
   // h_B the sensor's height, (varphi, theta, psi) roll, pitch, yaw.
   const double d_lat = sensor.lat_rad - landmark.lat_rad;
@@ -154,7 +154,7 @@ Eigen::Vector2d ThesisVideoModel::function(const earth::Geodetic& sensor, const 
   const double f_y = (g_y - t_psi) / (1.0 + g_y * t_psi);  // tan(alpha'_Y), eqs. 5.77, 5.79
   const double cr = std::cos(euler_rad[0]), sr = std::sin(euler_rad[0]);
   const Eigen::Vector2d out(f_x * cr + f_y * sr, -f_x * sr + f_y * cr);  // eqs. 5.93-5.95
-  if (jacobian) {
+  if (partials) {
     // Partials of the function above (the thesis' D.23-D.38, derived again:
     // D.25 and D.26 print the opposite signs of the derivatives of eq. 5.51).
     const double ds_dc = s > 0.0 ? -c / s : 0.0;
@@ -162,8 +162,9 @@ Eigen::Vector2d ThesisVideoModel::function(const earth::Geodetic& sensor, const 
     const double dgx_dh = -R_T * s / (den * den);
     const Eigen::RowVector2d dc_dll(-std::sin(d_lat) * std::cos(d_lon), -std::cos(d_lat) * std::sin(d_lon));
     const double q = g_x - t_theta;
-    const double dfx_dgx = -(1.0 + t_theta * t_theta) / (q * q);
-    const double dfx_dtheta = (1.0 + g_x * g_x) / (q * q) * (1.0 + t_theta * t_theta);
+    const double sign = printed ? -1.0 : 1.0;  // D.25 and D.26 as printed
+    const double dfx_dgx = -sign * (1.0 + t_theta * t_theta) / (q * q);
+    const double dfx_dtheta = sign * (1.0 + g_x * g_x) / (q * q) * (1.0 + t_theta * t_theta);
     const double r = 1.0 + g_y * t_psi;
     const double dfy_dgy = (1.0 + t_psi * t_psi) / (r * r);
     const double dfy_dpsi = -(1.0 + g_y * g_y) / (r * r) * (1.0 + t_psi * t_psi);
@@ -178,8 +179,8 @@ Eigen::Vector2d ThesisVideoModel::function(const earth::Geodetic& sensor, const 
     J_f(1, 5) = dfy_dpsi;
     Eigen::Matrix2d R_roll;
     R_roll << cr, sr, -sr, cr;
-    *jacobian = R_roll * J_f;
-    jacobian->col(3) << -f_x * sr + f_y * cr, -f_x * cr - f_y * sr;  // eq. D.24
+    *partials = R_roll * J_f;
+    partials->col(3) << -f_x * sr + f_y * cr, -f_x * cr - f_y * sr;  // eq. D.24
   }
   return out;
 }
@@ -197,7 +198,7 @@ Linearization ThesisVideoModel::linearize(const InsState& nav, const Eigen::Vect
   const InsState estimate = removeError(nav, x);
   const SensorPose pose = cameraSensorPose(estimate, mount);
   Eigen::Matrix<double, 2, 6> J_pose;
-  const Eigen::Vector2d h = function(pose.position, pose.euler_rad, &J_pose);
+  const Eigen::Vector2d h = function(pose.position, pose.euler_rad, &J_pose, jacobian == ThesisJacobian::Printed);
   Linearization lin;
   lin.residual = tan_alpha - h;
   lin.R = cov;
@@ -218,7 +219,7 @@ Linearization ThesisVideoModel::linearize(const InsState& nav, const Eigen::Vect
   J_geo.row(2) = -dr_n.row(2);
   Eigen::Matrix3d J_euler;  // d(roll, pitch, yaw) / d(dphi)
   Eigen::Matrix<double, 3, 2> J_euler_theta = Eigen::Matrix<double, 3, 2>::Zero();
-  if (thesis_attitude_jacobian) {
+  if (jacobian != ThesisJacobian::Exact) {
     J_euler = -Eigen::Matrix3d::Identity();  // thesis D.40, with this state's sign
   } else {
     // A small rotation eps of C_s2n in NED (left) changes the z-y-x Euler

@@ -127,6 +127,24 @@ MeasurementModel videoMeasurementModel(const VideoSpec& spec, const PointE& land
   return m;
 }
 
+std::optional<Eigen::Vector2d> visiblePixel(const VideoSpec& spec, const Eigen::Vector3d& p_c) {
+  if (!(p_c.z() > 0.0) || p_c.norm() > spec.max_range_m) return std::nullopt;
+  const auto uv = spec.camera.intrinsics.project(p_c);
+  const double m = spec.edge_margin_px;
+  const auto& k = spec.camera.intrinsics;
+  if (!uv || !(uv->x() >= m - 0.5 && uv->x() <= k.width - 0.5 - m && uv->y() >= m - 0.5 && uv->y() <= k.height - 0.5 - m))
+    return std::nullopt;
+  return uv;
+}
+
+double firstVisibleTime_s(const VideoSpec& spec, const std::vector<InsState>& truth) {
+  const std::vector<PointE> landmarks = spec.landmarkPoints();
+  for (const InsState& s : truth)
+    for (const PointE& l : landmarks)
+      if (visiblePixel(spec, landmarkInCamera(s, spec.camera.mount, l.position_e))) return s.t_s;
+  return -1.0;
+}
+
 ThesisVideoModel thesisVideoModel(const VideoSpec& spec, const Eigen::Vector3d& landmark_e) {
   ThesisVideoModel m;
   m.landmark = earth::ecefToGeodetic(landmark_e);
@@ -134,7 +152,7 @@ ThesisVideoModel thesisVideoModel(const VideoSpec& spec, const Eigen::Vector3d& 
   // The sphere of the thesis: the Gaussian mean radius at the aerodrome.
   m.earth_radius_m = std::sqrt(earth::meridianRadius(spec.runway.threshold_lat_rad) *
                                earth::transverseRadius(spec.runway.threshold_lat_rad));
-  m.thesis_attitude_jacobian = spec.thesis_attitude_jacobian;
+  m.jacobian = spec.thesis_jacobian;
   return m;
 }
 

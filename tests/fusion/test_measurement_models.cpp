@@ -219,14 +219,14 @@ TEST_CASE("thesis video function: its partials, and its distance from the geomet
   }
 
   SECTION("chained exactly to the error state, it passes the shared check") {
-    model.thesis_attitude_jacobian = false;
+    model.jacobian = ThesisJacobian::Exact;
     const Filter f = filterWith({});
     const Eigen::VectorXd x = errorState(f.layout());
     model.tan_alpha = model.predict(nav, x, f.layout());
     report("thesis video H (exact chain)", checkJacobian(model, nav, x, f.layout(), jacobianSteps(x.size())), 2e-4);
   }
   SECTION("thesis D.40 is not the derivative of its function away from zero heading") {
-    model.thesis_attitude_jacobian = true;
+    model.jacobian = ThesisJacobian::D40;
     const Filter f = filterWith({});
     const Eigen::VectorXd x = errorState(f.layout());
     const JacobianCheck c = checkJacobian(model, nav, x, f.layout(), jacobianSteps(x.size()));

@@ -26,7 +26,7 @@ Summary summarize(const fusion::Scenario& s, const fusion::Trajectory& trajector
   Summary out;
   const double t0 = runs.front().truth.front().t_s, t1 = runs.front().truth.back().t_s;
   std::vector<fusion::Window> windows = fusion::standardWindows(trajectory, t0, t1);
-  if (const auto video = videoWindow(runs, t1)) windows.insert(windows.end() - 1, *video);
+  if (const auto video = videoWindow(s, runs, t1)) windows.insert(windows.end() - 1, *video);
   for (const auto& w : windows) {
     auto stats = fusion::windowStats(w, runs, referenceBearing_rad(s));
     if (stats.samples > 0) out.windows.push_back(std::move(stats));

@@ -113,7 +113,10 @@ void loadVideo(Config& c, const std::string& scenario_path, fusion::VideoSpec& v
   v.landmarks = *fusion::parseLandmarkSet(c.choice("video.landmarks", "corners", {"far", "corners", "all"}));
   v.model = c.choice("video.model", "pinhole", {"pinhole", "thesis"}) == "pinhole" ? fusion::VideoModelKind::Pinhole
                                                                                    : fusion::VideoModelKind::Thesis;
-  v.thesis_attitude_jacobian = c.choice("video.thesis_jacobian", "d40", {"d40", "exact"}) == "d40";
+  const std::string jacobian = c.choice("video.thesis_jacobian", "d40", {"d40", "printed", "exact"});
+  v.thesis_jacobian = jacobian == "exact"     ? fusion::ThesisJacobian::Exact
+                      : jacobian == "printed" ? fusion::ThesisJacobian::Printed
+                                              : fusion::ThesisJacobian::D40;
   v.simulate_with_thesis_model = c.choice("video.simulator", "exact", {"exact", "thesis"}) == "thesis";
   v.max_range_m = c.number("video.max_range_m", v.max_range_m, 10.0, 1e6, "m");
   v.edge_margin_px = c.number("video.edge_margin_px", v.edge_margin_px, 0.0, 1000.0, "px");

@@ -6,6 +6,7 @@
 
 #include "hybridnav/app/results.hpp"
 #include "hybridnav/fusion/ekf.hpp"
+#include "hybridnav/fusion/video_source.hpp"
 
 namespace hybridnav::app {
 
@@ -104,13 +105,14 @@ std::string sensorStatisticsMarkdown(const std::vector<fusion::RunResult>& runs)
   return md.str();
 }
 
-std::optional<fusion::Window> videoWindow(const std::vector<fusion::RunResult>& runs, double t_end_s) {
-  const auto metrics = pooledSourceMetrics(runs);
-  const auto video = metrics.find("video");
-  if (video == metrics.end()) return std::nullopt;
-  const auto first = video->second.find("first_visible_t_s");
-  if (first == video->second.end() || !(first->second >= 0.0) || first->second >= t_end_s) return std::nullopt;
-  return fusion::Window{"video", first->second, t_end_s};
+std::optional<fusion::Window> videoWindow(const fusion::Scenario& scenario, const std::vector<fusion::RunResult>& runs,
+                                          double t_end_s) {
+  if (runs.empty() || scenario.trajectory.anchor == fusion::Anchor::Start) return std::nullopt;
+  std::vector<fusion::InsState> truth;
+  for (const auto& s : runs.front().truth) truth.push_back(fusion::makeInsState(s.t_s, s.position, s.v_n, s.euler_rad));
+  const double first = fusion::firstVisibleTime_s(scenario.video, truth);
+  if (!(first >= 0.0) || first >= t_end_s) return std::nullopt;
+  return fusion::Window{"video", first, t_end_s};
 }
 
 }  // namespace hybridnav::app

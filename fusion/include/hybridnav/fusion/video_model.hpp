@@ -69,25 +69,30 @@ struct VideoAngleModel {
 /// camera's position and its sensor frame's Euler angles, which reduce to
 /// the thesis' for a camera along the body axes).
 ///
-/// Jacobian: the partials of this function in (lat, lon, h, roll, pitch,
-/// yaw) (thesis D.23-D.38, derived again from the function), chained to the
-/// error state either exactly (position as in thesis eq. 5.15; attitude
-/// through the Euler-angle rates of a rotation in NED and the meridian
-/// convergence of the position error), or as thesis D.40 assumes:
-/// d(roll, pitch, yaw) / d(phi_x, phi_y, phi_z) = I, which holds only with
-/// the wander frame, the heading and the pitch all at zero.
+/// Jacobian (ThesisJacobian): the partials of this function in (lat, lon, h,
+/// roll, pitch, yaw) (thesis D.23-D.38, derived again from the function),
+/// chained to the error state exactly (position as in thesis eq. 5.15;
+/// attitude through the Euler-angle rates of a rotation in NED and the
+/// meridian convergence of the position error); or with the attitude chained
+/// as thesis D.40 assumes, d(roll, pitch, yaw) / d(phi_x, phi_y, phi_z) = I,
+/// which holds only with the wander frame, the heading and the pitch all at
+/// zero; or that and the partials of f_X as D.25 and D.26 print them, whose
+/// signs are the opposite of the derivatives of eq. 5.51.
+enum class ThesisJacobian { Exact, D40, Printed };
+
 struct ThesisVideoModel {
   earth::Geodetic landmark;                         ///< rad, rad, m
   geometry::CameraMount mount;
   double earth_radius_m = 6371000.0;                ///< R_E of the sphere
   Eigen::Vector2d tan_alpha = Eigen::Vector2d::Zero();  ///< measured (tan alpha_X, tan alpha_Y)
   Eigen::Matrix2d cov = Eigen::Matrix2d::Identity();    ///< of the tangents
-  bool thesis_attitude_jacobian = true;             ///< D.40 (as the thesis) or the exact chain
+  ThesisJacobian jacobian = ThesisJacobian::D40;
 
   /// The thesis' function of the sensor's position (lat, lon, h; rad, m) and
-  /// Euler angles (roll, pitch, yaw of its x-forward frame w.r.t. NED, rad).
+  /// Euler angles (roll, pitch, yaw of its x-forward frame w.r.t. NED, rad),
+  /// and its partials (with D.25 and D.26's printed signs if `printed`).
   Eigen::Vector2d function(const earth::Geodetic& sensor, const Eigen::Vector3d& euler_rad,
-                           Eigen::Matrix<double, 2, 6>* jacobian = nullptr) const;
+                           Eigen::Matrix<double, 2, 6>* partials = nullptr, bool printed = false) const;
   Eigen::VectorXd predict(const InsState& nav, const Eigen::VectorXd& x, const StateLayout& layout) const;
   Linearization linearize(const InsState& nav, const Eigen::VectorXd& x, const StateLayout& layout) const;
 };

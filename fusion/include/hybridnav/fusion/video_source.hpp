@@ -57,8 +57,8 @@ struct VideoSpec {
   bool stamp_at_capture = true;
   LandmarkSet landmarks = LandmarkSet::Corners;
   VideoModelKind model = VideoModelKind::Pinhole;
-  /// The thesis model's attitude Jacobian: thesis D.40 (true) or the exact chain.
-  bool thesis_attitude_jacobian = true;
+  /// The thesis model's Jacobian (video_model.hpp).
+  ThesisJacobian thesis_jacobian = ThesisJacobian::D40;
   /// The simulator's geometry: exact (false), or the thesis' own function
   /// (true; thesis 6.2.1.4 generated its angles with its filter's function).
   bool simulate_with_thesis_model = false;
@@ -97,6 +97,16 @@ PixelPrediction predictPixel(const FilterPrior& prior, const geometry::Camera& c
 /// covariance cov_px2: the pinhole angles, or the thesis' tangents.
 MeasurementModel videoMeasurementModel(
     const VideoSpec& spec, const PointE& landmark, const Eigen::Vector2d& uv_px, const Eigen::Matrix2d& cov_px2);
+
+/// Whether the camera sees a landmark at p_c (camera frame, m): in front,
+/// within the maximum range, inside the image by the edge margin; its
+/// (distorted) pixel if so.
+std::optional<Eigen::Vector2d> visiblePixel(const VideoSpec& spec, const Eigen::Vector3d& p_c);
+
+/// The first time (s) at which the camera sees one of the spec's landmarks
+/// along the truth samples (t_s, body state); negative if never. The `video`
+/// window of a run is defined by this geometry, whichever sensors it used.
+double firstVisibleTime_s(const VideoSpec& spec, const std::vector<InsState>& truth);
 
 /// The thesis model of a landmark (no measurement yet): its position, the
 /// camera mount, the sphere's radius and the Jacobian variant of the spec.

@@ -26,8 +26,11 @@ std::string sensorStatisticsJson(const std::vector<fusion::RunResult>& runs);
 /// The report's table of update outcomes and NIS per sensor, and its reading.
 std::string sensorStatisticsMarkdown(const std::vector<fusion::RunResult>& runs);
 
-/// The part of the run in which the video sensor sees a landmark: from the
-/// earliest first measurement over the runs to t_end_s; none without video.
-std::optional<fusion::Window> videoWindow(const std::vector<fusion::RunResult>& runs, double t_end_s);
+/// The part of the run in which the scenario's camera sees a landmark (video
+/// may be used): from the first truth sample of the first run at which it
+/// does (video.* geometry: landmarks, range, image margin) to t_end_s, whether
+/// or not the runs used video; none for a scenario not landing on a runway.
+std::optional<fusion::Window> videoWindow(const fusion::Scenario& scenario, const std::vector<fusion::RunResult>& runs,
+                                          double t_end_s);
 
 }  // namespace hybridnav::app
