@@ -7,6 +7,7 @@ add_library(hybridnav_app
   app/src/commands.cpp
   app/src/report.cpp
   app/src/sensor_report.cpp
+  app/src/image_video.cpp
   app/src/arguments.cpp
   app/src/camera_loader.cpp
   app/src/render_command.cpp
@@ -25,7 +26,8 @@ hybridnav_install_area(hybridnav_app app ${CMAKE_CURRENT_SOURCE_DIR}/app/include
 # `hybridnav render` (render_command.cpp) when the renderer is built.
 if(TARGET hybridnav::render)
   find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs)
-  target_link_libraries(hybridnav_app PRIVATE hybridnav::render opencv_core opencv_imgproc opencv_imgcodecs)
+  target_link_libraries(hybridnav_app PRIVATE hybridnav::render hybridnav::pipeline opencv_core opencv_imgproc
+                                              opencv_imgcodecs)
   target_compile_definitions(hybridnav_app PRIVATE HYBRIDNAV_HAVE_RENDER=1)
 else()
   target_compile_definitions(hybridnav_app PRIVATE HYBRIDNAV_HAVE_RENDER=0)

@@ -233,17 +233,11 @@ VideoGeometrySource::VideoGeometrySource(const Scenario& scenario, const TruthHi
       clock_(t0_s, scenario.video.rate_hz, t_end_s),
       landmarks_(scenario.video.landmarkPoints()),
       survey_C_n2e_(thresholdFrame_n2e(scenario.video.runway)),
+      errors_(drawVideoErrors(scenario.video, scenario.seed, scenario.videoErrorsOn())),
       noise_(scenario.seed, "video.noise"),
       errors_on_(scenario.videoErrorsOn()),
       keep_(keep_log) {
   spec_.validate();
-  RandomStream errors(scenario.seed, "video.errors");
-  for (int i = 0; i < 3; ++i) survey_offset_n_m_[i] = spec_.landmark_sigma_m * errors.normal();
-  for (int i = 0; i < 3; ++i) boresight_rad_[i] = spec_.boresight_sigma_rad * errors.normal();
-  if (!errors_on_) {
-    survey_offset_n_m_.setZero();
-    boresight_rad_.setZero();
-  }
   if (keep_)
     log_ =
         "frame,t_s,corner,pred_u_px,pred_v_px,pred_sigma_u_px,pred_sigma_v_px,det_u_px,det_v_px,det_cov_uu_px2,"
@@ -267,11 +261,11 @@ MeasurementBatch VideoGeometrySource::measure(const FilterPrior& prior) {
   const TrajectoryState s = truth_.at(t_capture);
   const InsState truth = insStateOf(s);
   const geometry::CameraIntrinsics& k = spec_.camera.intrinsics;
-  const Eigen::Matrix3d R_bore = geometry::rotationVectorToMatrix(-boresight_rad_);
+  const Eigen::Matrix3d R_bore = errors_.R_bore();
   pending_.clear();
   for (const PointE& landmark : landmarks_) {
     // The world is where the aerodrome data say, plus the run's survey error.
-    const Eigen::Vector3d true_e = landmark.position_e + survey_C_n2e_ * survey_offset_n_m_;
+    const Eigen::Vector3d true_e = landmark.position_e + survey_C_n2e_ * errors_.survey_offset_n_m;
     // Seen by the real (misaligned) camera.
     const auto visible = visiblePixel(spec_, R_bore * landmarkInCamera(truth, spec_.camera.mount, true_e));
     if (!visible) continue;
@@ -289,7 +283,8 @@ MeasurementBatch VideoGeometrySource::measure(const FilterPrior& prior) {
     const Eigen::Matrix2d cov = Eigen::Matrix2d::Identity() * sigma * sigma;
     Pending p{frame, t_capture, landmark.name, uv, truth_uv, cov, {}};
     if (keep_) p.prediction = predictPixel(prior, spec_.camera, landmark.position_e, survey_C_n2e_);
-    batch.measurements.push_back({landmark.name, videoMeasurementModel(spec_, landmark, uv, cov)});
+    const bool bias = requestMeasurementBias(spec_, prior, landmark.name, spec_.bias_sigma_px.value_or(0.0), batch);
+    batch.measurements.push_back({landmark.name, videoMeasurementModel(spec_, landmark, uv, cov, bias)});
     pending_.push_back(p);
   }
   if (batch.measurements.empty()) return batch;
@@ -298,15 +293,7 @@ MeasurementBatch VideoGeometrySource::measure(const FilterPrior& prior) {
   if (first_visible_s_ < 0.0) first_visible_s_ = t_capture;
   if (!blocks_added_ && prior.layout) {
     blocks_added_ = true;
-    const bool pinhole = spec_.model == VideoModelKind::Pinhole;
-    if (pinhole && spec_.landmark_sigma_m > 0.0)
-      batch.add_blocks.push_back({kSurveyBlock, Eigen::VectorXd::Zero(3),
-                                  Eigen::VectorXd::Constant(3, spec_.landmark_sigma_m),
-                                  std::numeric_limits<double>::infinity(), {}});
-    if (pinhole && spec_.boresight_sigma_rad > 0.0)
-      batch.add_blocks.push_back({kBoresightBlock, Eigen::VectorXd::Zero(3),
-                                  Eigen::VectorXd::Constant(3, spec_.boresight_sigma_rad),
-                                  std::numeric_limits<double>::infinity(), {}});
+    for (const BlockSpec& b : videoBlocks(spec_)) batch.add_blocks.push_back(b);
   }
   if (keep_ && !prior.P) onUpdates(batch, std::vector<UpdateResult>(batch.measurements.size()));
   return batch;
@@ -342,8 +329,9 @@ SourceOutputs VideoGeometrySource::outputs() const {
   out.metrics["frames_with_landmarks"] = static_cast<double>(frames_with_landmarks_);
   out.metrics["measurements"] = static_cast<double>(measurements_);
   out.metrics["first_visible_t_s"] = first_visible_s_;
-  for (int i = 0; i < 3; ++i) out.metrics[std::string("survey_offset_") + "ned"[i] + "_m"] = survey_offset_n_m_[i];
-  for (int i = 0; i < 3; ++i) out.metrics[std::string("boresight_") + "xyz"[i] + "_deg"] = boresight_rad_[i] * geometry::kRadToDeg;
+  for (int i = 0; i < 3; ++i) out.metrics[std::string("survey_offset_") + "ned"[i] + "_m"] = errors_.survey_offset_n_m[i];
+  for (int i = 0; i < 3; ++i)
+    out.metrics[std::string("boresight_") + "xyz"[i] + "_deg"] = errors_.boresight_rad[i] * geometry::kRadToDeg;
   return out;
 }
 

@@ -100,8 +100,7 @@ RunResult runScenario(const Scenario& scenario, const RunOptions& options) {
 namespace {
 
 /// The truth of the generator's last samples, interpolated for epochs between
-/// them (cubic Hermite in position with the velocities, linear velocity and
-/// rates, spherical-linear attitude).
+/// them (interpolateTruth).
 class TruthBuffer : public TruthHistory {
  public:
   void push(const TrajectoryState& s) { states_.push_back(s); }
@@ -117,22 +116,8 @@ class TruthBuffer : public TruthHistory {
     std::size_t i = states_.size() - 1;
     while (i > 0 && states_[i].t_s > t_s + 1e-9) --i;
     const TrajectoryState& a = states_[i];
-    if (std::abs(t_s - a.t_s) <= 1e-9 || i + 1 == states_.size()) return a;
-    const TrajectoryState& b = states_[i + 1];
-    if (std::abs(t_s - b.t_s) <= 1e-9) return b;
-    const double h = b.t_s - a.t_s;
-    const double f = (t_s - a.t_s) / h;
-    TrajectoryState s = f < 0.5 ? a : b;
-    s.t_s = t_s;
-    const double h10 = f * (1.0 - f) * (1.0 - f), h01 = f * f * (3.0 - 2.0 * f), h11 = f * f * (f - 1.0);
-    const Eigen::Vector3d d = earth::nedOffset(a.position, b.position);
-    s.position = earth::addNedOffset(a.position, h01 * d + h * (h10 * a.v_n + h11 * b.v_n));
-    s.v_n = (1.0 - f) * a.v_n + f * b.v_n;
-    s.omega_ib_b = (1.0 - f) * a.omega_ib_b + f * b.omega_ib_b;
-    s.f_ib_b = (1.0 - f) * a.f_ib_b + f * b.f_ib_b;
-    s.C_b2n = Eigen::Quaterniond(a.C_b2n).slerp(f, Eigen::Quaterniond(b.C_b2n)).toRotationMatrix();
-    s.euler_rad = geometry::dcmBodyToLevelToEuler(s.C_b2n);
-    return s;
+    if (i + 1 == states_.size()) return a;
+    return interpolateTruth(a, states_[i + 1], t_s);
   }
 
  private:
@@ -216,8 +201,11 @@ RunResult runScenario(const Scenario& scenario, const Trajectory& trajectory, co
     sources.push_back(std::make_unique<VideoGeometrySource>(scenario, truth, t0, t_end, keep_files));
   const RunContext context{scenario, trajectory, truth, result.gnss_start, t0, t_end, options.source_files};
   for (const SourceFactory& make : options.extra_sources) sources.push_back(make(context));
-  double delay = 0.0;
-  for (const auto& source : sources) delay = std::max(delay, source->latency_s());
+  double delay = 0.0, lookback = 0.0;
+  for (const auto& source : sources) {
+    delay = std::max(delay, source->latency_s());
+    lookback = std::max(lookback, source->truthLookback_s());
+  }
   result.fusion_delay_s = delay;
   const long delay_steps = std::lround(std::ceil(delay / dt - 1e-9));
 
@@ -303,7 +291,7 @@ RunResult runScenario(const Scenario& scenario, const Trajectory& trajectory, co
       if (std::abs(filter->filter().time_s() - ins.state().t_s) < 1e-9) filter->feedback(ins);
       if (fused % nees_every == 0) recordNees(step.truth);
     }
-    truth.dropBefore(ins.state().t_s - 1e-9);
+    truth.dropBefore(ins.state().t_s - lookback - 1e-9);
   };
   auto record = [&]() {
     result.truth.push_back(sampleOf(generator.state()));

@@ -448,4 +448,22 @@ bool TrajectoryGenerator::step() {
   return true;
 }
 
+TrajectoryState interpolateTruth(const TrajectoryState& a, const TrajectoryState& b, double t_s) {
+  if (std::abs(t_s - a.t_s) <= 1e-9) return a;
+  if (std::abs(t_s - b.t_s) <= 1e-9) return b;
+  const double h = b.t_s - a.t_s;
+  const double f = (t_s - a.t_s) / h;
+  TrajectoryState s = f < 0.5 ? a : b;
+  s.t_s = t_s;
+  const double h10 = f * (1.0 - f) * (1.0 - f), h01 = f * f * (3.0 - 2.0 * f), h11 = f * f * (f - 1.0);
+  const Eigen::Vector3d d = earth::nedOffset(a.position, b.position);
+  s.position = earth::addNedOffset(a.position, h01 * d + h * (h10 * a.v_n + h11 * b.v_n));
+  s.v_n = (1.0 - f) * a.v_n + f * b.v_n;
+  s.omega_ib_b = (1.0 - f) * a.omega_ib_b + f * b.omega_ib_b;
+  s.f_ib_b = (1.0 - f) * a.f_ib_b + f * b.f_ib_b;
+  s.C_b2n = Eigen::Quaterniond(a.C_b2n).slerp(f, Eigen::Quaterniond(b.C_b2n)).toRotationMatrix();
+  s.euler_rad = geometry::dcmBodyToLevelToEuler(s.C_b2n);
+  return s;
+}
+
 }  // namespace hybridnav::fusion

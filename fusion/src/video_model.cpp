@@ -45,7 +45,8 @@ struct VideoGeometry {
   Eigen::Vector3d p_c;     // landmark in the (misaligned) camera frame
   Eigen::Matrix3d C_b2e;
   Eigen::Matrix3d R_bore;  // exp(-[b x])
-  std::optional<Slice> survey, boresight;
+  std::optional<Slice> survey, boresight, bias;
+  Eigen::Vector2d bias_rad = Eigen::Vector2d::Zero();
 };
 
 VideoGeometry videoGeometry(const VideoAngleModel& m, const InsState& nav, const Eigen::VectorXd& x,
@@ -55,6 +56,8 @@ VideoGeometry videoGeometry(const VideoAngleModel& m, const InsState& nav, const
   g.estimate = removeError(nav, x);
   g.survey = layout.block(kSurveyBlock);
   g.boresight = layout.block(kBoresightBlock);
+  if (!m.bias_block.empty()) g.bias = layout.block(m.bias_block);
+  if (g.bias) g.bias_rad = seg(x, *g.bias);
   Eigen::Vector3d landmark_e = m.landmark_e;
   if (g.survey) landmark_e += m.survey_C_n2e * seg(x, *g.survey);
   g.C_b2e = g.estimate.C_w2e * g.estimate.q_b2w.toRotationMatrix();
@@ -82,19 +85,21 @@ Eigen::Vector3d landmarkInCamera(const InsState& state, const geometry::CameraMo
 
 Eigen::VectorXd VideoAngleModel::predict(const InsState& nav, const Eigen::VectorXd& x,
                                          const StateLayout& layout) const {
-  return anglesOf(videoGeometry(*this, nav, x, layout).p_c);
+  const VideoGeometry g = videoGeometry(*this, nav, x, layout);
+  return anglesOf(g.p_c) + g.bias_rad;
 }
 
 Linearization VideoAngleModel::linearize(const InsState& nav, const Eigen::VectorXd& x,
                                          const StateLayout& layout) const {
   const VideoGeometry g = videoGeometry(*this, nav, x, layout);
   Linearization lin;
-  lin.residual = alpha_rad - anglesOf(g.p_c);
+  lin.residual = alpha_rad - anglesOf(g.p_c) - g.bias_rad;
   lin.R = cov_rad2;
   lin.columns = {idx::kPosAngle.start, idx::kPosAngle.start + 1, idx::kH};
   appendColumns(lin.columns, idx::kAtt);
   if (g.survey) appendColumns(lin.columns, *g.survey);
   if (g.boresight) appendColumns(lin.columns, *g.boresight);
+  if (g.bias) appendColumns(lin.columns, *g.bias);
   lin.H = Eigen::MatrixXd::Zero(2, static_cast<Eigen::Index>(lin.columns.size()));
   if (!(g.p_c.z() > 0.0)) {  // behind the camera: an invalid measurement, which the update refuses
     lin.residual.setConstant(kNaN);
@@ -119,9 +124,12 @@ Linearization VideoAngleModel::linearize(const InsState& nav, const Eigen::Vecto
     lin.H.block(0, column, 2, 3) = J_alpha_q * g.C_b2e.transpose() * survey_C_n2e;
     column += 3;
   }
-  if (g.boresight)
+  if (g.boresight) {
     lin.H.block(0, column, 2, 3) =
         anglesWrtCamera(g.p_c) * skew(g.p_c) * geometry::leftJacobian(-Eigen::Vector3d(seg(x, *g.boresight)));
+    column += 3;
+  }
+  if (g.bias) lin.H.block(0, column, 2, 2).setIdentity();
   return lin;
 }
 

@@ -1,8 +1,10 @@
 #include "hybridnav/fusion/video_source.hpp"
 
 #include <cmath>
+#include <limits>
 #include <stdexcept>
 
+#include "hybridnav/fusion/random.hpp"
 #include "hybridnav/fusion/validation.hpp"
 #include "hybridnav/geometry/rotation.hpp"
 #include "hybridnav/geometry/video_measurement.hpp"
@@ -53,6 +55,8 @@ void VideoSpec::validate() const {
   requireRange("video.edge_margin_px", edge_margin_px, 0.0, 1000.0, "px");
   requireRange("video.landmark_sigma_m", landmark_sigma_m, 0.0, 1000.0, "m");
   requireRange("video.boresight_sigma_deg", boresight_sigma_rad * geometry::kRadToDeg, 0.0, 10.0, "deg");
+  if (bias_sigma_px) requireRange("video.bias_sigma_px", *bias_sigma_px, 0.0, 100.0, "px");
+  requireRange("video.bias_tau_s", bias_tau_s, 0.01, 1e6, "s");
   if (gate) gate->validate();
   camera.validate();
 }
@@ -65,6 +69,29 @@ std::vector<PointE> VideoSpec::landmarkPoints() const {
   if (landmarks == LandmarkSet::All)
     for (const auto& l : others) out.push_back({l.name, earth::geodeticToEcef({l.lat_rad, l.lon_rad, l.h_m})});
   return out;
+}
+
+Eigen::Matrix3d VideoRunErrors::R_bore() const { return geometry::rotationVectorToMatrix(-boresight_rad); }
+
+VideoRunErrors drawVideoErrors(const VideoSpec& spec, std::uint64_t seed, bool errors_on) {
+  RandomStream errors(seed, "video.errors");
+  VideoRunErrors e;
+  for (int i = 0; i < 3; ++i) e.survey_offset_n_m[i] = spec.landmark_sigma_m * errors.normal();
+  for (int i = 0; i < 3; ++i) e.boresight_rad[i] = spec.boresight_sigma_rad * errors.normal();
+  if (!errors_on) e = VideoRunErrors{};
+  return e;
+}
+
+std::vector<BlockSpec> videoBlocks(const VideoSpec& spec) {
+  std::vector<BlockSpec> blocks;
+  if (spec.model != VideoModelKind::Pinhole) return blocks;  // the thesis model has neither
+  const double inf = std::numeric_limits<double>::infinity();
+  if (spec.landmark_sigma_m > 0.0)
+    blocks.push_back({kSurveyBlock, Eigen::VectorXd::Zero(3), Eigen::VectorXd::Constant(3, spec.landmark_sigma_m), inf, {}});
+  if (spec.boresight_sigma_rad > 0.0)
+    blocks.push_back(
+        {kBoresightBlock, Eigen::VectorXd::Zero(3), Eigen::VectorXd::Constant(3, spec.boresight_sigma_rad), inf, {}});
+  return blocks;
 }
 
 PixelPrediction predictPixel(const FilterPrior& prior, const geometry::Camera& camera, const Eigen::Vector3d& landmark_e,
@@ -101,8 +128,32 @@ PixelPrediction predictPixel(const FilterPrior& prior, const geometry::Camera& c
   return out;
 }
 
+std::optional<BlockSpec> measurementBiasBlock(const VideoSpec& spec, const std::string& landmark, double sigma_px) {
+  if (!(sigma_px > 0.0) || spec.model != VideoModelKind::Pinhole) return std::nullopt;
+  const auto& k = spec.camera.intrinsics;
+  BlockSpec b;
+  b.name = kMeasurementBiasPrefix + landmark;
+  b.x0 = Eigen::VectorXd::Zero(2);
+  b.sigma0 = Eigen::Vector2d(sigma_px / k.fx, sigma_px / k.fy);
+  b.tau_s = spec.bias_tau_s;
+  b.stationary_sigma = b.sigma0;
+  return b;
+}
+
+bool requestMeasurementBias(const VideoSpec& spec, const FilterPrior& prior, const std::string& landmark,
+                            double sigma_px, MeasurementBatch& batch) {
+  const auto block = measurementBiasBlock(spec, landmark, sigma_px);
+  if (!block || !prior.layout) return false;
+  if (!prior.layout->block(block->name)) {
+    bool requested = false;
+    for (const auto& b : batch.add_blocks) requested = requested || b.name == block->name;
+    if (!requested) batch.add_blocks.push_back(*block);
+  }
+  return true;
+}
+
 MeasurementModel videoMeasurementModel(const VideoSpec& spec, const PointE& landmark, const Eigen::Vector2d& uv_px,
-                                       const Eigen::Matrix2d& cov_px2) {
+                                       const Eigen::Matrix2d& cov_px2, bool bias) {
   const geometry::CameraIntrinsics& k = spec.camera.intrinsics;
   Eigen::Matrix2d J;
   const Eigen::Vector2d alpha = geometry::pixelToAngles(k, uv_px, &J);
@@ -114,6 +165,7 @@ MeasurementModel videoMeasurementModel(const VideoSpec& spec, const PointE& land
     m.alpha_rad = alpha;
     m.cov_rad2 = cov_alpha;
     m.survey_C_n2e = thresholdFrame_n2e(spec.runway);
+    if (bias) m.bias_block = kMeasurementBiasPrefix + landmark.name;
     return m;
   }
   // The thesis measures (tan alpha_X, tan alpha_Y) = (y, x) of the normalised

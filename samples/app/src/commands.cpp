@@ -15,6 +15,7 @@
 #include "hybridnav/app/arguments.hpp"
 #include "hybridnav/app/config.hpp"
 #include "hybridnav/app/detector_commands.hpp"
+#include "hybridnav/app/image_video.hpp"
 #include "hybridnav/app/export_command.hpp"
 #include "hybridnav/app/plots.hpp"
 #include "hybridnav/app/render_command.hpp"
@@ -36,6 +37,10 @@ struct Options {
   std::vector<std::string> sets;
   std::string sensors = "gnss,baro";
   std::string video = "geometry";
+  std::string params;   // detector parameters (--video images)
+  std::string backend = "osmesa";
+  std::optional<int> msaa;
+  bool save_frames = false;
   int runs = 100;
   int threads = 0;
   bool quiet = false;
@@ -51,6 +56,21 @@ const char* kCommonHelp =
     "  --quiet           no progress on stderr\n"
     "  --help            this text\n";
 
+const char* kSensorsHelp =
+    "  --sensors LIST    comma list of gnss (tightly coupled pseudoranges, error-state EKF), baro (the\n"
+    "                    third-order baro-inertial loop), wss (wheel speed sensors on the runway), video\n"
+    "                    (angles of the runway corners, video.* keys), or none (free inertial).\n"
+    "                    Default: gnss,baro.\n"
+    "  --video geometry  video angles simulated from the true geometry with video.noise_px (default)\n"
+    "  --video images    each video epoch rendered (render.* conditions, render.msaa), the detector run on\n"
+    "                    it, tracking around the filter's predicted corners (cold start when it has none),\n"
+    "                    its corners fed with its covariance; writes video.csv and approach.mp4\n"
+    "  --params F        detector parameters for --video images (default assets/detector/msaa4.yaml,\n"
+    "                    tuned for 4x anti-aliased frames)\n"
+    "  --msaa N          samples per pixel of the rendered frames (default render.msaa, 4)\n"
+    "  --backend B       osmesa (default) or egl\n"
+    "  --save-frames     keep the rendered frames in DIR/images/ (a render folder eval-detector reads)\n";
+
 std::string simulateHelp() {
   return std::string(
              "usage: hybridnav simulate --out DIR [--scenario F] [--seed N] [--set KEY=VALUE]...\n"
@@ -59,6 +79,9 @@ std::string simulateHelp() {
              "  imu.csv     every IMU increment: body-frame dtheta (rad) and dv (m/s) over (t_s-dt_s, t_s]\n"
              "  baro.csv    baro altitude (ellipsoidal m) at baro.rate_hz\n"
              "  gnss.csv    pseudoranges of gnss.mode at gnss.rate_hz (t_s: seconds of GPS week)\n"
+             "  wss.csv     wheel speeds (m/s) at wss.rate_hz, on the ground above the dead zone\n"
+             "  video.csv   video.* landmarks' pixels from the geometry with their noise, at video.rate_hz\n"
+             "              (landing scenarios)\n"
              "  config_used.yaml, segments.csv\n") +
          kCommonHelp;
 }
@@ -66,29 +89,30 @@ std::string simulateHelp() {
 std::string monteCarloHelp() {
   return std::string(
              "usage: hybridnav montecarlo --out DIR [--runs N] [--threads N] [--scenario F] [--seed S]\n"
-             "                            [--sensors LIST] [--set KEY=VALUE]...\n"
+             "                            [--sensors LIST] [--video geometry|images] [--set KEY=VALUE]...\n"
              "Runs the scenario N times (default 100) with seeds S, S+1, ... (run k is `hybridnav run --seed S+k`),\n"
              "new sensor errors, initial errors and GNSS start epoch (gnss.start_spread_s) per run, on every core.\n"
              "  --runs N          number of runs (default 100)\n"
-             "  --threads N       worker threads (default: every core)\n"
-             "  --sensors LIST    as for run (default: gnss,baro)\n"
+             "  --threads N       worker threads (default: every core; with images each renders on its own)\n"
              "Writes summary.json and report.md (95th percentiles over all 1 Hz samples of all runs per window,\n"
-             "against thesis Table 4), epoch_stats.csv (mean and RMS of the errors across runs per epoch),\n"
-             "truth.csv, nav.csv and errors.csv of the first run, config_used.yaml.\n") +
-         kCommonHelp;
+             "against thesis Table 4; update counts and NIS per sensor), epoch_stats.csv (mean and RMS of the\n"
+             "errors across runs per epoch), truth.csv, nav.csv, errors.csv and the sensors' files of the first\n"
+             "run, config_used.yaml.\n") +
+         kSensorsHelp + kCommonHelp;
 }
 
 std::string runHelp() {
   return std::string(
-             "usage: hybridnav run --out DIR [--scenario F] [--seed N] [--sensors LIST] [--set KEY=VALUE]...\n"
-             "One navigation run: the INS mechanised from the simulated IMU, aided by LIST.\n"
-             "  --sensors LIST    comma list; this version provides: gnss (tightly coupled pseudoranges,\n"
-             "                    error-state EKF, closed loop), baro (the third-order baro-inertial loop),\n"
-             "                    or none (free inertial). Default: gnss,baro.\n"
+             "usage: hybridnav run --out DIR [--scenario F] [--seed N] [--sensors LIST] [--video geometry|images]\n"
+             "                     [--set KEY=VALUE]...\n"
+             "One navigation run: the INS mechanised from the simulated IMU, aided by LIST through the\n"
+             "error-state EKF (closed loop unless filter.closed_loop=off).\n"
              "Writes truth.csv, nav.csv (same columns plus one-sigma columns, nan without a filter),\n"
              "errors.csv (nav minus truth: NED m, m/s, deg), summary.json and report.md (95th percentiles\n"
-             "per window), epoch_stats.csv, config_used.yaml.\n") +
-         kCommonHelp;
+             "per window; update counts and NIS per sensor), epoch_stats.csv, config_used.yaml; with wss,\n"
+             "wss.csv (t_s, wheel, speed, innovation, NIS, status); with video, video.csv (per frame and corner:\n"
+             "predicted pixel and sigma, measured pixel and covariance, true pixel, innovation, NIS, status).\n") +
+         kSensorsHelp + kCommonHelp;
 }
 
 Options parseOptions(const std::vector<std::string>& args, bool allow_sensors, bool allow_runs) {
@@ -97,10 +121,15 @@ Options parseOptions(const std::vector<std::string>& args, bool allow_sensors, b
   Arguments a;
   a.text("--scenario", &o.scenario).text("--out", &o.out).list("--set", &o.sets).flag("--quiet", &o.quiet);
   a.integer("--seed", 0, 999999999999999L, &seed);
-  if (allow_sensors) a.text("--sensors", &o.sensors).text("--video", &o.video);
+  double msaa = -1.0;
+  if (allow_sensors) {
+    a.text("--sensors", &o.sensors).text("--video", &o.video).text("--params", &o.params).text("--backend", &o.backend);
+    a.number("--msaa", 0, 16, &msaa).flag("--save-frames", &o.save_frames);
+  }
   if (allow_runs) a.integer("--runs", 1, 100000, &runs).integer("--threads", 1, 256, &threads);
   a.parse(args);
   o.help = a.help();
+  if (msaa >= 0.0) o.msaa = static_cast<int>(msaa);
   if (seed >= 0) o.seed = static_cast<std::uint64_t>(seed);
   o.runs = static_cast<int>(runs);
   o.threads = static_cast<int>(threads);
@@ -178,11 +207,26 @@ int simulateRunOrMonteCarlo(const std::vector<std::string>& args, Mode mode) {
   options.sensors = sensors;
   options.keep_imu = mode == Mode::Simulate;
   options.simulate_sensors = mode == Mode::Simulate;
-  if (o.video != "geometry")
-    throw ConfigError("--video '" + o.video + "': accepted geometry (angles simulated from the geometry)");
+  if (o.video != "geometry" && o.video != "images")
+    throw ConfigError("--video '" + o.video + "': accepted geometry (angles simulated from the geometry) or images "
+                      "(rendered frames through the detector)");
+  const bool images = sensors.video && o.video == "images";
+  if (!images && (o.save_frames || !o.params.empty() || o.msaa))
+    throw ConfigError("--save-frames, --params and --msaa go with --sensors ...,video --video images");
   if (sensors.video && loaded.scenario.trajectory.anchor == fusion::Anchor::Start)
     throw ConfigError(loaded.scenario.source_file +
                       ": --sensors video needs a scenario landing on a runway (trajectory.anchor: touchdown or runways)");
+  if (images) {
+    // The image-based source replaces the geometry one.
+    options.sensors.video = false;
+    ImageVideoOptions image_options;
+    image_options.params_file = o.params;
+    image_options.backend = o.backend;
+    image_options.multisamples = o.msaa;
+    if (o.save_frames) image_options.frames_dir = dir.file("images");
+    image_options.movie_path = dir.file("approach.mp4");
+    options.extra_sources.push_back(imageVideoFactory(loaded, image_options));
+  }
   options.progress = mode == Mode::MonteCarlo ? std::function<void(double)>{} : progressPrinter(name, o.quiet);
   std::optional<fusion::Trajectory> built;
   std::vector<fusion::RunResult> runs;
@@ -203,6 +247,7 @@ int simulateRunOrMonteCarlo(const std::vector<std::string>& args, Mode mode) {
     throw ConfigError(loaded.scenario.source_file + ": " + e.what());
   }
   const fusion::Trajectory& trajectory = *built;
+  if (images && o.save_frames) writeConfigUsed(dir.file("images/config_used.yaml"), loaded.used);
   const fusion::RunResult& first = runs.front();
   writeNavCsv(dir.file("truth.csv"), first.truth, false);
   writeConfigUsed(dir.file("config_used.yaml"), loaded.used);

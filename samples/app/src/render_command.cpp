@@ -23,6 +23,7 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include "hybridnav/pipeline/airport_scene.hpp"
 #include "hybridnav/render/ground_truth.hpp"
 #include "hybridnav/render/renderer.hpp"
 #include "hybridnav/render/scene.hpp"
@@ -43,7 +44,7 @@ struct RenderArgs {
   double rate_hz = 10.0;
   double from_s = -std::numeric_limits<double>::infinity();
   double to_s = std::numeric_limits<double>::infinity();
-  int multisamples = 0;
+  std::optional<int> multisamples;  ///< --msaa; default render.msaa
   bool quiet = false;
   bool help = false;
 };
@@ -65,12 +66,13 @@ std::string renderHelp() {
          "                     runway, ground-truth corners circled in red\n"
          "  camera_used.yaml, config_used.yaml\n"
          "  --scenario F      scenario YAML (default: assets/scenarios/lfbo_approach.yaml)\n"
-         "  --camera F        camera asset (default: assets/cameras/cockpit.yaml)\n"
+         "  --camera F        camera asset (default: the scenario's video.camera, assets/cameras/cockpit.yaml)\n"
          "  --every N         keep one video frame in N (default 1)\n"
          "  --rate HZ         video frame rate (default 10)\n"
          "  --from S, --to S  only frames with t in [S, T] seconds since scenario start\n"
          "  --backend B       osmesa (default) or egl (Mesa surfaceless)\n"
-         "  --msaa N          multisample anti-aliasing samples per pixel (default 0: off; 4 triples the time;\n"
+         "  --msaa N          multisample anti-aliasing samples per pixel (default: the scenario's render.msaa, 4,\n"
+         "                    as a camera integrates over its pixels; 0 or 1: point sampled;\n"
          "                    at most what the OpenGL implementation offers, llvmpipe 4)\n"
          "  --set KEY=VALUE   override a scenario key, repeatable; image conditions:\n"
          "                    render.visibility=clear|cat1|cat2|cat3|METRES (runway visual range; fog from the\n"
@@ -84,7 +86,7 @@ std::string renderHelp() {
 
 RenderArgs parseArgs(const std::vector<std::string>& args) {
   RenderArgs o;
-  double msaa = 0.0;
+  double msaa = -1.0;
   Arguments a;
   a.text("--out", &o.out).text("--scenario", &o.scenario).text("--camera", &o.camera).text("--backend", &o.backend);
   a.list("--set", &o.sets).flag("--quiet", &o.quiet).integer("--every", 1, 1000000, &o.every);
@@ -92,126 +94,11 @@ RenderArgs parseArgs(const std::vector<std::string>& args) {
   a.number("--msaa", 0, 16, &msaa);
   a.parse(args);
   o.help = a.help();
-  o.multisamples = static_cast<int>(msaa);
+  if (msaa >= 0.0) o.multisamples = static_cast<int>(msaa);
   return o;
 }
 
 #if HYBRIDNAV_HAVE_RENDER
-
-earth::Geodetic thresholdOf(const geometry::Runway& r) {
-  return {r.threshold_lat_rad, r.threshold_lon_rad, r.threshold_h_m};
-}
-earth::Geodetic endOf(const geometry::Runway& r) {
-  return {r.end_lat_rad, r.end_lon_rad, r.end_h_m};
-}
-
-/// The airport in the local NED frame at `origin`, exact through ECEF. The
-/// runways come from the asset; the taxiways, apron and buildings are a
-/// synthetic layout derived from them (the asset has no taxiway data yet).
-render::AirportSpec airportSpec(const geometry::Aerodrome& aerodrome, const geometry::Runway& landing,
-                                const earth::Geodetic& origin, std::size_t& landing_index) {
-  render::AirportSpec spec;
-  spec.earth_radius_m = std::sqrt(earth::meridianRadius(origin.lat_rad) * earth::transverseRadius(origin.lat_rad));
-  auto local = [&](const earth::Geodetic& p) { return earth::nedOffset(origin, p); };
-  std::vector<const geometry::Runway*> order = {&landing};
-  for (const auto& r : aerodrome.runways)
-    if (r.name != landing.name) order.push_back(&r);
-  std::vector<std::string> done;
-  for (const geometry::Runway* r : order) {
-    if (std::find(done.begin(), done.end(), r->name) != done.end()) continue;
-    render::RunwaySpec s;
-    s.designator = r->name;
-    s.threshold_l = local(thresholdOf(*r));
-    s.end_l = local(endOf(*r));
-    s.width_m = r->width_m;
-    done.push_back(r->name);
-    for (const auto& q : aerodrome.runways)
-      if (q.name != r->name && (local(thresholdOf(q)) - s.end_l).norm() < 50.0 &&
-          (local(endOf(q)) - s.threshold_l).norm() < 50.0) {
-        s.reverse_designator = q.name;
-        done.push_back(q.name);
-        break;
-      }
-    spec.runways.push_back(s);
-  }
-  landing_index = 0;
-
-  // Synthetic taxiways: midway between parallel runways closer than 600 m,
-  // else 180 m to the left; connectors every 600 m and at both ends.
-  const render::RunwaySpec& main = spec.runways.front();
-  const Eigen::Vector3d along = main.direction(), right = main.right();
-  auto lateral = [&](const Eigen::Vector3d& p) { return (p - main.threshold_l).dot(right); };
-  double taxi_offset = -180.0;
-  const render::RunwaySpec* parallel = nullptr;
-  for (std::size_t i = 1; i < spec.runways.size(); ++i) {
-    const double l = lateral(spec.runways[i].threshold_l);
-    if (std::abs(spec.runways[i].direction().dot(along)) > 0.99 && std::abs(l) < 600.0) {
-      taxi_offset = 0.5 * l;
-      parallel = &spec.runways[i];
-    }
-  }
-  const double length = main.length_m();
-  auto onMain = [&](double s, double l) { return main.threshold_l + s * along + l * right; };
-  render::TaxiwaySpec taxiway;
-  taxiway.name = "parallel taxiway";
-  taxiway.centreline_l = {onMain(-60.0, taxi_offset), onMain(length + 60.0, taxi_offset)};
-  spec.taxiways.push_back(taxiway);
-  for (double s = 0.0; s <= length + 1.0; s += std::max(1.0, length / std::round(length / 600.0))) {
-    render::TaxiwaySpec link;
-    link.name = "link";
-    link.width_m = 18.0;
-    // Links stop short of the runway edges: pavements of one layer must not overlap.
-    const double side = taxi_offset < 0.0 ? -1.0 : 1.0;
-    const double edge = side * (0.5 * main.width_m + 0.5 * link.width_m + 1.0);
-    link.centreline_l = {onMain(s, edge), onMain(s, taxi_offset)};
-    spec.taxiways.push_back(link);
-    if (parallel) {
-      const double l_other =
-          lateral(parallel->threshold_l) - side * (0.5 * parallel->width_m + 0.5 * link.width_m + 1.0);
-      const double s_other = (parallel->threshold_l - main.threshold_l).dot(along);
-      link.centreline_l = {onMain(s + 150.0, taxi_offset), onMain(s + 150.0, l_other)};
-      if (s + 150.0 > s_other + 30.0 && s + 150.0 < s_other + parallel->length_m() - 30.0)
-        spec.taxiways.push_back(link);
-    }
-  }
-  // Apron and terminal buildings beyond the outermost runway on the taxiway side.
-  double outer = taxi_offset;
-  for (const auto& r : spec.runways) {
-    const double l = lateral(r.threshold_l);
-    if ((taxi_offset < 0.0) == (l < 0.0) && std::abs(l) > std::abs(outer)) outer = l;
-  }
-  const double side = taxi_offset < 0.0 ? -1.0 : 1.0;
-  const double apron_in = outer + side * 180.0, apron_out = outer + side * 420.0;
-  const double s0 = 0.30 * length, s1 = 0.70 * length;
-  spec.aprons.push_back(
-      {"apron", {onMain(s0, apron_in), onMain(s1, apron_in), onMain(s1, apron_out), onMain(s0, apron_out)}});
-  render::TaxiwaySpec apron_link;
-  apron_link.name = "apron link";
-  apron_link.centreline_l = {onMain(0.5 * length, outer), onMain(0.5 * length, apron_in)};
-  spec.taxiways.push_back(apron_link);
-  const double heading = std::atan2(along.y(), along.x());
-  for (int k = 0; k < 6; ++k) {
-    render::BuildingSpec b;
-    const double s = s0 + (s1 - s0) * (k + 0.5) / 6.0;
-    b.base_centre_l = onMain(s, apron_out + side * 45.0);
-    b.length_m = (s1 - s0) / 6.0 - 20.0;
-    b.width_m = 50.0;
-    b.height_m = k % 3 == 1 ? 22.0 : 14.0;
-    b.heading_rad = heading;
-    spec.buildings.push_back(b);
-  }
-  for (int k = 0; k < 5; ++k) {  // hangars near the landing threshold
-    render::BuildingSpec b;
-    b.base_centre_l = onMain(-250.0 + 90.0 * k, apron_in - side * 20.0);
-    b.length_m = 70.0;
-    b.width_m = 60.0;
-    b.height_m = 18.0;
-    b.heading_rad = heading;
-    spec.buildings.push_back(b);
-  }
-  render::addSyntheticSurroundings(spec);
-  return spec;
-}
 
 void writeCameraUsed(const std::string& path, const geometry::Camera& camera, const std::string& source) {
   const auto& k = camera.intrinsics;
@@ -230,36 +117,15 @@ void writeCameraUsed(const std::string& path, const geometry::Camera& camera, co
   writeTextFile(path, text);
 }
 
-int run(const RenderArgs& o) {
-  const auto backend = render::parseBackend(o.backend);
-  if (!backend) throw ConfigError("--backend '" + o.backend + "': accepted osmesa or egl");
-  const LoadedScenario loaded = loadScenario(o.scenario.empty() ? defaultScenarioPath() : o.scenario, o.sets);
-  const std::string camera_path = o.camera.empty() ? defaultCameraPath() : o.camera;
-  const geometry::Camera camera = loadCamera(camera_path);
-  const fusion::TrajectorySpec& trajectory_spec = loaded.scenario.trajectory;
-  if (trajectory_spec.anchor == fusion::Anchor::Start || loaded.aerodrome.runways.empty())
-    throw ConfigError(loaded.scenario.source_file +
-                      ": render needs a scenario landing on a runway of an aerodrome (trajectory.anchor: touchdown or runways)");
-  const geometry::Runway& landing = trajectory_spec.runway;
-  const earth::Geodetic origin = thresholdOf(landing);
-  std::size_t landing_index = 0;
-  const render::AirportSpec airport = airportSpec(loaded.aerodrome, landing, origin, landing_index);
-  const render::RunwaySpec& landing_l = airport.runways[landing_index];
-  // The four threshold corners, then the asset's other landmarks.
-  std::vector<render::Landmark> corners = render::thresholdCorners(landing_l);
-  for (const auto& l : loaded.aerodrome.landmarks)
-    corners.push_back({l.name, earth::nedOffset(origin, {l.lat_rad, l.lon_rad, l.h_m})});
-  const double ground_h_m = std::min(landing.threshold_h_m, landing.end_h_m);
+}  // namespace
 
-  ResultDir dir(o.out);
-  std::filesystem::create_directories(dir.file("frames"));
-  writeConfigUsed(dir.file("config_used.yaml"), loaded.used);
-  writeCameraUsed(dir.file("camera_used.yaml"), camera, camera_path);
-
-  const auto started = std::chrono::steady_clock::now();
+render::RenderOptions renderOptions(const LoadedScenario& loaded, const std::string& backend,
+                                    std::optional<int> multisamples) {
+  const auto parsed = render::parseBackend(backend);
+  if (!parsed) throw ConfigError("--backend '" + backend + "': accepted osmesa or egl");
   render::RenderOptions options;
-  options.backend = *backend;
-  options.multisamples = o.multisamples;
+  options.backend = *parsed;
+  options.multisamples = multisamples.value_or(loaded.render.multisamples);
   const RenderConditionsSpec& spec = loaded.render;
   options.conditions.visibility_m = spec.visibility_m;
   options.conditions.fog_color = {static_cast<float>(spec.fog_color[0]), static_cast<float>(spec.fog_color[1]),
@@ -268,6 +134,35 @@ int run(const RenderArgs& o) {
   options.conditions.blur_sigma_px = spec.blur_sigma_px;
   options.conditions.noise_sigma_dn = spec.noise_sigma_dn;
   options.conditions.noise_seed = spec.noise_seed;
+  return options;
+}
+
+namespace {
+
+int run(const RenderArgs& o) {
+  const LoadedScenario loaded = loadScenario(o.scenario.empty() ? defaultScenarioPath() : o.scenario, o.sets);
+  // The scenario's video camera (video.camera) unless --camera says otherwise.
+  const std::string camera_path = o.camera.empty() ? loaded.used.at("video.camera") : o.camera;
+  const geometry::Camera camera = o.camera.empty() ? loaded.scenario.video.camera : loadCamera(camera_path);
+  const fusion::TrajectorySpec& trajectory_spec = loaded.scenario.trajectory;
+  if (trajectory_spec.anchor == fusion::Anchor::Start || loaded.aerodrome.runways.empty())
+    throw ConfigError(loaded.scenario.source_file +
+                      ": render needs a scenario landing on a runway of an aerodrome (trajectory.anchor: touchdown or runways)");
+  const geometry::Runway& landing = trajectory_spec.runway;
+  const pipeline::LocalFrame frame_l(landing);
+  const render::AirportSpec airport = pipeline::airportSpec(loaded.aerodrome, landing);
+  const render::RunwaySpec& landing_l = airport.runways.front();
+  // The four threshold corners, then the asset's other landmarks.
+  const std::vector<render::Landmark> corners = pipeline::groundTruthLandmarks(airport, loaded.aerodrome, frame_l);
+  const double ground_h_m = std::min(landing.threshold_h_m, landing.end_h_m);
+
+  ResultDir dir(o.out);
+  std::filesystem::create_directories(dir.file("frames"));
+  writeConfigUsed(dir.file("config_used.yaml"), loaded.used);
+  writeCameraUsed(dir.file("camera_used.yaml"), camera, camera_path);
+
+  const auto started = std::chrono::steady_clock::now();
+  const render::RenderOptions options = renderOptions(loaded, o.backend, o.multisamples);
   const render::Scene scene = render::buildAirportScene(airport);
   render::SceneRenderer renderer(scene, camera.intrinsics, options);
   if (!o.quiet) std::fprintf(stderr, "render: %s\n", renderer.context().description().c_str());
@@ -291,7 +186,6 @@ int run(const RenderArgs& o) {
   const fusion::Trajectory trajectory(trajectory_spec);
   fusion::TrajectoryGenerator generator(trajectory);
   const double frame_period_s = 1.0 / o.rate_hz;
-  const Eigen::Matrix3d C_e2l = earth::C_n2e(origin.lat_rad, origin.lon_rad).transpose();
   long written = 0;
   double render_s = 0.0;
   render::RgbImage image;
@@ -303,9 +197,7 @@ int run(const RenderArgs& o) {
     }
     if (frame % o.every != 0 || t_frame < o.from_s || t_frame > o.to_s) continue;
     const fusion::TrajectoryState& state = generator.state();
-    const Eigen::Vector3d position_l = earth::nedOffset(origin, state.position);
-    const Eigen::Matrix3d C_b2l = C_e2l * earth::C_n2e(state.position.lat_rad, state.position.lon_rad) * state.C_b2n;
-    const geometry::CameraPose pose = geometry::CameraPose::fromBody(position_l, C_b2l, camera.mount);
+    const geometry::CameraPose pose = pipeline::cameraPose(state, frame_l, camera.mount);
     const double camera_h_m = state.position.h_m - (state.C_b2n * camera.mount.lever_arm_b).z();
     if (camera_h_m < ground_h_m + 0.2) {
       char message[160];

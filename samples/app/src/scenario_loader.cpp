@@ -79,6 +79,9 @@ void loadRenderConditions(Config& c, std::uint64_t sim_seed, RenderConditionsSpe
   r.noise_sigma_dn = c.number("render.noise_sigma_dn", r.noise_sigma_dn, 0.0, 100.0, "DN (8-bit)");
   r.noise_seed =
       static_cast<std::uint64_t>(c.number("render.noise_seed", static_cast<double>(sim_seed), 0.0, 9.0e15, ""));
+  const double msaa = c.number("render.msaa", r.multisamples, 0.0, 16.0, "samples per pixel");
+  if (msaa != std::floor(msaa)) c.fail("render.msaa", std::to_string(msaa), "an integer in [0, 16]");
+  r.multisamples = static_cast<int>(msaa);
 }
 
 /// wss.*: the wheel speed sensors (thesis 3.5.2, 6.2.1.3, appendix B).
@@ -122,6 +125,10 @@ void loadVideo(Config& c, const std::string& scenario_path, fusion::VideoSpec& v
   v.edge_margin_px = c.number("video.edge_margin_px", v.edge_margin_px, 0.0, 1000.0, "px");
   v.landmark_sigma_m = c.number("video.landmark_sigma_m", v.landmark_sigma_m, 0.0, 1000.0, "m");
   v.boresight_sigma_rad = c.number("video.boresight_sigma_deg", 0.0, 0.0, 10.0, "deg") * kDegToRad;
+  v.bias_sigma_px = c.maybeNumber("video.bias_sigma_px");
+  if (v.bias_sigma_px && !(*v.bias_sigma_px >= 0.0 && *v.bias_sigma_px <= 100.0))
+    c.fail("video.bias_sigma_px", std::to_string(*v.bias_sigma_px), "range [0, 100] px");
+  v.bias_tau_s = c.number("video.bias_tau_s", v.bias_tau_s, 0.01, 1e6, "s");
   if (const auto p = c.maybeNumber("video.gate_probability")) {
     fusion::GateConfig gate;
     gate.probability = *p;

@@ -113,6 +113,9 @@ class MeasurementSource {
   virtual double nextEpoch_s() const = 0;
   /// Delivery delay of an epoch after its time of validity (s, >= 0).
   virtual double latency_s() const { return 0.0; }
+  /// How far before its epoch times a simulated source reads the truth (s,
+  /// >= 0): a measurement stamped at its delivery still shows its capture.
+  virtual double truthLookback_s() const { return 0.0; }
   /// The gate of this sensor's updates (std::nullopt: the filter's default).
   virtual std::optional<GateConfig> gate() const { return std::nullopt; }
   /// The batch of the epoch at nextEpoch_s(), given the prior at that time;

@@ -80,6 +80,7 @@ class VideoGeometrySource : public MeasurementSource {
   std::string name() const override { return "video"; }
   double nextEpoch_s() const override;
   double latency_s() const override;
+  double truthLookback_s() const override { return spec_.stamp_at_capture ? 0.0 : spec_.latency_s; }
   std::optional<GateConfig> gate() const override { return spec_.gate; }
   MeasurementBatch measure(const FilterPrior& prior) override;
   void onUpdates(const MeasurementBatch& batch, const std::vector<UpdateResult>& results) override;
@@ -99,8 +100,7 @@ class VideoGeometrySource : public MeasurementSource {
   EpochClock clock_;
   std::vector<PointE> landmarks_;
   Eigen::Matrix3d survey_C_n2e_;
-  Eigen::Vector3d survey_offset_n_m_ = Eigen::Vector3d::Zero();  ///< true minus database
-  Eigen::Vector3d boresight_rad_ = Eigen::Vector3d::Zero();
+  VideoRunErrors errors_;
   RandomStream noise_;
   bool errors_on_;
   bool blocks_added_ = false;

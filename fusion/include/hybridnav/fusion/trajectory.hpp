@@ -101,6 +101,12 @@ struct ImuIncrement {
   Eigen::Vector3d dv_b = Eigen::Vector3d::Zero();      ///< m/s
 };
 
+/// The truth at t_s between two successive samples a and b (a.t_s <= t_s <=
+/// b.t_s): cubic Hermite position from the end velocities, linear velocity,
+/// rates and specific force, spherical-linear attitude; the discrete fields
+/// (on_ground, segment) of the nearer sample. Exactly a or b at their times.
+TrajectoryState interpolateTruth(const TrajectoryState& a, const TrajectoryState& b, double t_s);
+
 /// A time-parametrised control with minimum-jerk blends between held values.
 class ControlChannel {
  public:

@@ -21,6 +21,9 @@ namespace hybridnav::fusion {
 /// Block names of the video model's own states.
 inline constexpr const char* kSurveyBlock = "video.survey";        ///< aerodrome data offset, NED m (3)
 inline constexpr const char* kBoresightBlock = "video.boresight";  ///< camera misalignment, camera-frame rad (3)
+/// Prefix of a landmark's measurement-error block ("video.bias.far_left"):
+/// the slowly varying part of a detector's error, camera angles in rad (2).
+inline constexpr const char* kMeasurementBiasPrefix = "video.bias.";
 
 /// Position of a landmark in the camera frame (m) for a body state, exact
 /// through ECEF: p_c = C_c2b^T (C_b2e^T (L_e - r_b_e) - l_b).
@@ -41,13 +44,16 @@ Eigen::Vector3d landmarkInCamera(const InsState& state, const geometry::CameraMo
 ///   dp_c = C_c2b^T dq_b + C_c2b^T C_b2e^T C_n2e,ref ds + [p_c x] db.
 /// The position angles thus enter twice: as a translation and as the tilt of
 /// the local vertical the attitude is measured from. The thesis' D.17-D.22
-/// keep the first only.
+/// keep the first only. With the landmark's measurement-error block b_m in
+/// the layout, h + b_m (d h / d b_m = I): a detector's error correlated from
+/// frame to frame, which a white R would average away.
 struct VideoAngleModel {
   Eigen::Vector3d landmark_e = Eigen::Vector3d::Zero();  ///< landmark position of the aerodrome data, ECEF m
   geometry::CameraMount mount;                           ///< lever arm and boresight of the camera on the body
   Eigen::Vector2d alpha_rad = Eigen::Vector2d::Zero();   ///< measured camera angles
   Eigen::Matrix2d cov_rad2 = Eigen::Matrix2d::Identity();
   Eigen::Matrix3d survey_C_n2e = Eigen::Matrix3d::Identity();  ///< NED frame of the survey offset's components
+  std::string bias_block;  ///< the measurement-error block of this landmark; empty or absent: none
 
   Eigen::VectorXd predict(const InsState& nav, const Eigen::VectorXd& x, const StateLayout& layout) const;
   Linearization linearize(const InsState& nav, const Eigen::VectorXd& x, const StateLayout& layout) const;

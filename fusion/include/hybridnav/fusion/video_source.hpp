@@ -8,6 +8,7 @@
 /// the noise and timing settings (thesis 4.1.8, 6.2.1.4), and the filter's
 /// prediction of a landmark's pixel with its covariance (a tracker's prior).
 #include <Eigen/Core>
+#include <cstdint>
 #include <optional>
 #include <string>
 #include <vector>
@@ -69,6 +70,14 @@ struct VideoSpec {
   double landmark_sigma_m = 0.0;
   /// Per-run camera misalignment, one sigma per axis (rad); > 0 adds "video.boresight".
   double boresight_sigma_rad = 0.0;
+  /// The slowly varying part of the measurement error the filter models per
+  /// landmark (a Gauss-Markov block "video.bias.<name>" of this stationary
+  /// one-sigma per image axis, px, and correlation time): none when unset
+  /// or zero. The geometry simulator's noise is white; a detector's is not
+  /// (its error follows the scene's sub-pixel phase from frame to frame), so
+  /// the image source sets its measured default when unset.
+  std::optional<double> bias_sigma_px;
+  double bias_tau_s = 5.0;
   std::optional<GateConfig> gate;  ///< std::nullopt: the filter's default
   bool errors = true;              ///< noise and per-run errors (with sim.errors)
   geometry::Camera camera;
@@ -79,6 +88,23 @@ struct VideoSpec {
   /// The landmarks of `landmarks` (aerodrome data, no survey error).
   std::vector<PointE> landmarkPoints() const;
 };
+
+/// The per-run errors of the video geometry: the survey offset of the
+/// aerodrome data (true minus database, NED at the landing threshold, m) and
+/// the camera misalignment (rotation vector of the real camera frame from
+/// the nominal, rad). Stream "video.errors"; zero with the errors off. The
+/// geometry and the image sources draw the same ones for a seed.
+struct VideoRunErrors {
+  Eigen::Vector3d survey_offset_n_m = Eigen::Vector3d::Zero();
+  Eigen::Vector3d boresight_rad = Eigen::Vector3d::Zero();
+  /// exp(-[b x]): a point of the nominal camera frame in the real one.
+  Eigen::Matrix3d R_bore() const;
+};
+VideoRunErrors drawVideoErrors(const VideoSpec& spec, std::uint64_t seed, bool errors_on);
+
+/// The state blocks of the video model's own states the spec asks for (the
+/// survey offset and the boresight, random constants), for the first batch.
+std::vector<BlockSpec> videoBlocks(const VideoSpec& spec);
 
 /// The filter's prediction of a landmark's (distorted) pixel and its
 /// covariance H P H^T through the pinhole model, before the measurement
@@ -93,10 +119,20 @@ struct PixelPrediction {
 PixelPrediction predictPixel(const FilterPrior& prior, const geometry::Camera& camera, const Eigen::Vector3d& landmark_e,
                              const Eigen::Matrix3d& survey_C_n2e);
 
+/// The measurement-error block of a landmark (bias_sigma_px > 0), in camera
+/// angles: the pixel sigma over the focal lengths.
+std::optional<BlockSpec> measurementBiasBlock(const VideoSpec& spec, const std::string& landmark, double sigma_px);
+
+/// Appends to `batch` the landmark's measurement-error block when the filter
+/// has none yet; true when the landmark's measurements should use it.
+bool requestMeasurementBias(const VideoSpec& spec, const FilterPrior& prior, const std::string& landmark,
+                            double sigma_px, MeasurementBatch& batch);
+
 /// The filter model of a landmark's measured (distorted) pixel with pixel
-/// covariance cov_px2: the pinhole angles, or the thesis' tangents.
-MeasurementModel videoMeasurementModel(
-    const VideoSpec& spec, const PointE& landmark, const Eigen::Vector2d& uv_px, const Eigen::Matrix2d& cov_px2);
+/// covariance cov_px2: the pinhole angles, or the thesis' tangents; with
+/// `bias` the landmark's measurement-error block.
+MeasurementModel videoMeasurementModel(const VideoSpec& spec, const PointE& landmark, const Eigen::Vector2d& uv_px,
+                                       const Eigen::Matrix2d& cov_px2, bool bias = false);
 
 /// Whether the camera sees a landmark at p_c (camera frame, m): in front,
 /// within the maximum range, inside the image by the edge margin; its

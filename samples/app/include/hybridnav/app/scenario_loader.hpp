@@ -33,6 +33,9 @@ struct RenderConditionsSpec {
   double blur_sigma_px = 0.0;
   double noise_sigma_dn = 0.0;  ///< 8-bit digital numbers
   std::uint64_t noise_seed = 1;
+  /// Multisample anti-aliasing samples per pixel (0 or 1: point sampled): a
+  /// camera integrates the scene over each pixel, so 4 by default.
+  int multisamples = 4;
 };
 
 struct LoadedScenario {
