@@ -1,5 +1,6 @@
 #include "hybridnav/fusion/video_source.hpp"
 
+#include <Eigen/Eigenvalues>
 #include <cmath>
 #include <limits>
 #include <stdexcept>
@@ -138,6 +139,13 @@ std::optional<BlockSpec> measurementBiasBlock(const VideoSpec& spec, const std::
   b.tau_s = spec.bias_tau_s;
   b.stationary_sigma = b.sigma0;
   return b;
+}
+
+Eigen::Matrix2d whitePart(const Eigen::Matrix2d& cov_px2, double sigma_b_px) {
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> eig(0.5 * (cov_px2 + cov_px2.transpose()));
+  Eigen::Vector2d values = eig.eigenvalues();
+  for (int i = 0; i < 2; ++i) values[i] = std::max(values[i] - sigma_b_px * sigma_b_px, 0.25 * values[i]);
+  return eig.eigenvectors() * values.asDiagonal() * eig.eigenvectors().transpose();
 }
 
 bool requestMeasurementBias(const VideoSpec& spec, const FilterPrior& prior, const std::string& landmark,

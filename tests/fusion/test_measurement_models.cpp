@@ -218,6 +218,23 @@ TEST_CASE("thesis video function: its partials, and its distance from the geomet
     CHECK((numeric - J.col(j)).norm() < 1e-6 * std::max(1.0, J.col(j).norm()));
   }
 
+  SECTION("as printed it is not the camera's geometry at LFBO") {
+    // The thesis' simulator used the same function (6.2.1.4), so its
+    // simplifications never showed; against a pinhole camera along the body
+    // axes they do: the longitude difference counted without cos(lat)
+    // (eqs. 5.70, 5.82) moves a corner 2 km out by tens of pixels.
+    ThesisVideoModel at_body = model;
+    double worst_px = 0.0;
+    for (const PointE& corner : runwayCorners_e(runway)) {
+      at_body.landmark = earth::ecefToGeodetic(corner.position_e);
+      const Eigen::Vector2d thesis = at_body.function(pose.position, pose.euler_rad);
+      const Eigen::Vector3d p_c = landmarkInCamera(nav, at_body.mount, corner.position_e);
+      const Eigen::Vector2d exact(p_c.y() / p_c.z(), p_c.x() / p_c.z());  // (tan alpha_X, tan alpha_Y)
+      worst_px = std::max(worst_px, 1545.0 * (thesis - exact).cwiseAbs().maxCoeff());
+    }
+    std::printf("thesis observation function vs the pinhole geometry, corners 2 km out: up to %.0f px\n", worst_px);
+    CHECK(worst_px > 20.0);
+  }
   SECTION("chained exactly to the error state, it passes the shared check") {
     model.jacobian = ThesisJacobian::Exact;
     const Filter f = filterWith({});

@@ -17,6 +17,7 @@
 #include "hybridnav/app/config.hpp"
 #include "hybridnav/app/detector_commands.hpp"
 #include "hybridnav/app/detector_params.hpp"
+#include "hybridnav/app/image_video.hpp"
 #include "hybridnav/app/results.hpp"
 #include "hybridnav/geometry/video_measurement.hpp"
 #include "hybridnav/vision/detector.hpp"
@@ -37,7 +38,9 @@ std::string detectHelp() {
          "  --prior F    YAML or JSON predicted corners, tracking mode (search near them):\n"
          "               {corners: [{corner: near_left, u_px: 612.3, v_px: 540.1, sigma_px: 3}, ...]}\n"
          "               (or cov_px2: [[a, b], [b, c]] instead of sigma_px)\n"
-         "  --params F   detector parameters YAML (see `hybridnav tune`, best_params.yaml)\n";
+         "  --params F   detector parameters YAML (see `hybridnav tune`, best_params.yaml; default:\n"
+         "               assets/detector/msaa4.yaml, tuned for 4x anti-aliased frames, render's default;\n"
+         "               assets/detector/point_sampled.yaml for point-sampled ones)\n";
 }
 
 std::vector<vision::CornerPrior> loadPriors(const std::string& path) {
@@ -115,7 +118,7 @@ int detectCommand(const std::vector<std::string>& args) {
   }
   if (image_path.empty()) throw ConfigError("detect: --image F is required (see --help)");
   const vision::DetectorParams params =
-      params_path.empty() ? vision::DetectorParams{} : loadDetectorParams(params_path);
+      loadDetectorParams(params_path.empty() ? defaultDetectorParamsPath() : params_path);
   std::optional<geometry::Camera> camera;
   if (!camera_path.empty()) camera = loadCamera(camera_path);
   const std::vector<vision::CornerPrior> priors =

@@ -19,6 +19,7 @@
 #include "hybridnav/app/config.hpp"
 #include "hybridnav/app/detector_commands.hpp"
 #include "hybridnav/app/detector_params.hpp"
+#include "hybridnav/app/image_video.hpp"
 #include "hybridnav/app/results.hpp"
 #include "hybridnav/vision/evaluation.hpp"
 
@@ -350,7 +351,8 @@ std::string evalHelp() {
          "Runs the runway corner detector over every frame of a `hybridnav render` folder and compares each\n"
          "reported corner with the ground-truth corner of the same name (groundtruth.csv).\n"
          "  --frames DIR      rendered sequence (frames/, frames.csv, groundtruth.csv, config_used.yaml)\n"
-         "  --params F        detector parameters YAML (see `hybridnav tune`, best_params.yaml; default: built-in)\n"
+         "  --params F        detector parameters YAML (see `hybridnav tune`, best_params.yaml; default:\n"
+         "                    assets/detector/msaa4.yaml, for the renderer's default 4x anti-aliased frames)\n"
          "  --mode M          cold (default): every frame without prior; track: the prior of frame k is the\n"
          "                    detection of frame k-1 (cold start after a frame without detection, and\n"
          "                    again on a frame where tracking loses a corner)\n"
@@ -387,8 +389,8 @@ int evalDetectorCommand(const std::vector<std::string>& args) {
   info.frames_dir = frames;
   info.mode = mode;
   info.track_sigma_px = track_sigma;
-  info.params_file = params_file;
-  info.params = paramsOrDefault(params_file);
+  info.params_file = params_file.empty() ? defaultDetectorParamsPath() : params_file;
+  info.params = loadDetectorParams(info.params_file);
   const vision::Sequence sequence = loadSequenceOrFail(frames);
   ResultDir dir(out);
   vision::RunOptions options;

@@ -562,7 +562,7 @@ std::string reportMarkdown(const LoadedScenario& loaded, const fusion::Trajector
         }
         md << " |\n";
       }
-      md << sensorStatisticsMarkdown(runs);
+      md << sensorStatisticsMarkdown(runs) << videoMarkdown(runs);
     } else
       md << "\nNo filter in this run (no gnss, wss or video in --sensors): the requirements are those of a hybrid "
             "solution.\n";
@@ -609,7 +609,7 @@ std::string reportMarkdown(const LoadedScenario& loaded, const fusion::Trajector
   } else
     md << "No filter in these runs (no gnss, wss or video in --sensors): the requirements are those of a hybrid "
           "solution.\n";
-  md << sensorStatisticsMarkdown(runs);
+  md << sensorStatisticsMarkdown(runs) << videoMarkdown(runs);
   return md.str();
 }
 

@@ -75,7 +75,20 @@ std::string sensorStatisticsJson(const std::vector<fusion::RunResult>& runs) {
     j << "}";
     first = false;
   }
-  j << (first ? "" : "\n  ") << "},\n  \"updates\": {\"accepted\": " << accepted << ", \"rejected_gate\": " << gated
+  double loop_s = 0.0;
+  for (const auto& r : runs) loop_s += r.filter_wall_s;
+  const auto metrics = pooledSourceMetrics(runs);
+  auto total_s = [&](const char* name) {
+    const auto v = metrics.find("video");
+    if (v == metrics.end() || !v->second.count(name)) return std::nan("");
+    return v->second.at(name) / 1000.0;
+  };
+  j << (first ? "" : "\n  ") << "},\n  \"timing\": {\"run_loop_s_per_run\": "
+    << jsonNumber(runs.empty() ? std::nan("") : loop_s / static_cast<double>(runs.size()))
+    << ", \"render_s\": " << jsonNumber(total_s("render_ms_total"))
+    << ", \"detect_s\": " << jsonNumber(total_s("detect_ms_total"))
+    << ", \"waiting_for_frames_s\": " << jsonNumber(total_s("wait_ms_total")) << "}";
+  j << ",\n  \"updates\": {\"accepted\": " << accepted << ", \"rejected_gate\": " << gated
     << ", \"rejected_invalid\": " << invalid << ", \"rejected_late\": " << late << "}";
   return j.str();
 }
@@ -102,6 +115,63 @@ std::string sensorStatisticsMarkdown(const std::vector<fusion::RunResult>& runs)
                   static_cast<unsigned long long>(s.rejected_late), s.meanNisPerDof(), share);
     md << line;
   }
+  return md.str();
+}
+
+std::string videoMarkdown(const std::vector<fusion::RunResult>& runs) {
+  const auto pooled = pooledSourceMetrics(runs);
+  const auto found = pooled.find("video");
+  if (found == pooled.end()) return "";
+  const auto& m = found->second;
+  auto get = [&](const char* key) {
+    const auto it = m.find(key);
+    return it == m.end() ? std::nan("") : it->second;
+  };
+  auto percent = [](double part, double whole) {
+    char text[32];
+    std::snprintf(text, sizeof text, "%.1f %%", whole > 0.0 ? 100.0 * part / whole : std::nan(""));
+    return std::string(text);
+  };
+  auto count = [](double v) {
+    char text[32];
+    std::snprintf(text, sizeof text, "%.0f", v);
+    return std::string(text);
+  };
+  std::ostringstream md;
+  const bool images = m.count("frames_rendered") > 0;
+  md << "\n## Video\n\n";
+  if (!images) {
+    md << "Angles simulated from the geometry (`--video geometry`): " << count(get("frames")) << " frames, "
+       << count(get("frames_with_landmarks")) << " with a landmark in view, " << count(get("measurements"))
+       << " landmark measurements" << (runs.size() > 1 ? " over all runs" : "") << ".\n";
+    return md.str();
+  }
+  const double rendered = get("frames_rendered");
+  md << "Frames rendered and the detector run on them (`--video images`)" << (runs.size() > 1 ? ", all runs" : "")
+     << ":\n\n| | count | share |\n|---|---|---|\n"
+     << "| video epochs | " << count(get("frames")) << " | |\n"
+     << "| rendered (a threshold corner in view) | " << count(rendered) << " | " << percent(rendered, get("frames"))
+     << " |\n"
+     << "| with a detection | " << count(get("frames_with_detection")) << " | "
+     << percent(get("frames_with_detection"), rendered) << " of rendered |\n"
+     << "| tracked from the filter's prediction | " << count(get("tracked_frames")) << " | "
+     << percent(get("tracked_frames"), rendered) << " |\n"
+     << "| cold starts | " << count(get("cold_starts")) << " | " << percent(get("cold_starts"), rendered) << " |\n"
+     << "| corners visible (truth) | " << count(get("corners_visible")) << " | |\n"
+     << "| corners detected | " << count(get("corners_detected")) << " | "
+     << percent(get("corners_detected"), get("corners_visible")) << " of visible |\n"
+     << "| detected more than 5 px from the truth | " << count(get("detected_over_5px")) << " | "
+     << percent(get("detected_over_5px"), get("corners_detected")) << " of detected |\n"
+     << "| fused (accepted by the gate) | " << count(get("accepted")) << " | "
+     << percent(get("accepted"), get("measurements")) << " of measured |\n"
+     << "| gated | " << count(get("gated")) << " | " << percent(get("gated"), get("measurements")) << " |\n"
+     << "| fused more than 5 px from the truth | " << count(get("accepted_over_5px")) << " | |\n";
+  char line[256];
+  std::snprintf(line, sizeof line,
+                "\nTime per rendered frame: render %.1f ms (its own thread, ahead of the filter), detect %.1f ms; "
+                "the filter waited %.1f ms per frame for the renderer.\n",
+                get("render_ms_total") / rendered, get("detect_ms_total") / rendered, get("wait_ms_total") / rendered);
+  md << line;
   return md.str();
 }
 

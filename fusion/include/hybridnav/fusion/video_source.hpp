@@ -123,6 +123,11 @@ PixelPrediction predictPixel(const FilterPrior& prior, const geometry::Camera& c
 /// angles: the pixel sigma over the focal lengths.
 std::optional<BlockSpec> measurementBiasBlock(const VideoSpec& spec, const std::string& landmark, double sigma_px);
 
+/// The white part of a measured pixel covariance once its slowly varying
+/// part (sigma_b per axis, a state) is taken out: each eigenvalue less
+/// sigma_b^2, at least a quarter of itself (the total stays the reported one).
+Eigen::Matrix2d whitePart(const Eigen::Matrix2d& cov_px2, double sigma_b_px);
+
 /// Appends to `batch` the landmark's measurement-error block when the filter
 /// has none yet; true when the landmark's measurements should use it.
 bool requestMeasurementBias(const VideoSpec& spec, const FilterPrior& prior, const std::string& landmark,

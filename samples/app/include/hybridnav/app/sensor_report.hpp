@@ -26,6 +26,10 @@ std::string sensorStatisticsJson(const std::vector<fusion::RunResult>& runs);
 /// The report's table of update outcomes and NIS per sensor, and its reading.
 std::string sensorStatisticsMarkdown(const std::vector<fusion::RunResult>& runs);
 
+/// The report's video section: frames, detections, tracking, gating and
+/// timing of the video source (empty without video).
+std::string videoMarkdown(const std::vector<fusion::RunResult>& runs);
+
 /// The part of the run in which the scenario's camera sees a landmark (video
 /// may be used): from the first truth sample of the first run at which it
 /// does (video.* geometry: landmarks, range, image margin) to t_end_s, whether
