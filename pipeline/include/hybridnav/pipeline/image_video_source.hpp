@@ -40,7 +40,7 @@ namespace hybridnav::pipeline {
 /// The default one-sigma (px) of the slowly varying part of the detector's
 /// corner error that the filter models per corner (video.bias_sigma_px),
 /// with video.bias_tau_s: measured on the 14L approach (docs/end_to_end.md).
-inline constexpr double kDetectorBiasSigmaPx = 0.15;
+inline constexpr double kDetectorBiasSigmaPx = 0.07;
 
 struct ImageSourceConfig {
   geometry::Aerodrome aerodrome;
