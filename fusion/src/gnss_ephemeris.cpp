@@ -83,12 +83,11 @@ KeplerEphemeris circularOrbit(SatelliteId id, const GpsTime& epoch, double a_m, 
   return eph;
 }
 
-void requireFinite(const char* field, double value) {
-  if (!std::isfinite(value)) {
-    std::ostringstream out;
-    out << "ephemeris field '" << field << "' = " << value << ": accepted a finite value";
-    throw std::invalid_argument(out.str());
-  }
+std::string formatValue(double value) {
+  std::ostringstream out;
+  out.precision(12);
+  out << value;
+  return out.str();
 }
 
 }  // namespace
@@ -144,28 +143,71 @@ std::string SatelliteId::str() const {
   return text;
 }
 
+const std::vector<EphemerisFieldRange>& ephemerisFieldRanges() {
+  constexpr double kTwoPi = 2.0 * M_PI;
+  static const std::vector<EphemerisFieldRange> kRanges{
+      // sqrt(A) from 2000 to 8000 m^0.5: semi-major axes of 4000 to 64000 km
+      // (GPS 26560 km, Galileo 29600 km, GEO 42164 km).
+      {"sqrt_a", 2000.0, 8000.0, "m^0.5"},
+      {"e", 0.0, 0.25, ""},
+      {"i0", 0.0, M_PI, "rad"},
+      {"omega0", -kTwoPi, kTwoPi, "rad"},
+      {"omega", -kTwoPi, kTwoPi, "rad"},
+      {"m0", -kTwoPi, kTwoPi, "rad"},
+      {"delta_n", -1e-7, 1e-7, "rad/s"},
+      {"idot", -1e-7, 1e-7, "rad/s"},
+      {"omega_dot", -1e-5, 1e-5, "rad/s"},
+      {"cuc", -1e-3, 1e-3, "rad"},
+      {"cus", -1e-3, 1e-3, "rad"},
+      {"cic", -1e-3, 1e-3, "rad"},
+      {"cis", -1e-3, 1e-3, "rad"},
+      {"crc", -5000.0, 5000.0, "m"},
+      {"crs", -5000.0, 5000.0, "m"},
+      {"af0", -0.1, 0.1, "s"},
+      {"af1", -1e-6, 1e-6, "s/s"},
+      {"af2", -1e-12, 1e-12, "s/s^2"},
+      {"toe", 0.0, kSecondsPerWeek, "s of week"},
+      {"week", 0.0, 9999.0, "weeks"},
+      {"toc", 0.0, kSecondsPerWeek, "s of week"},
+      {"accuracy", -1.0, 1e5, "m (negative: unknown)"},
+      {"fit_interval", 1.0, 1e300, "s (half of it around toe)"},
+  };
+  return kRanges;
+}
+
 void KeplerEphemeris::validate() const {
-  const std::pair<const char*, double> fields[] = {{"toe", toe_s},     {"sqrt_a", sqrt_a},
-                                                   {"e", e},           {"i0", i0},
-                                                   {"omega0", omega0}, {"omega", omega},
-                                                   {"m0", m0},         {"delta_n", delta_n},
-                                                   {"idot", idot},     {"omega_dot", omega_dot},
-                                                   {"cuc", cuc},       {"cus", cus},
-                                                   {"crc", crc},       {"crs", crs},
-                                                   {"cic", cic},       {"cis", cis},
-                                                   {"af0", af0_s},     {"af1", af1},
-                                                   {"af2", af2_per_s}, {"toc", toc.sow}};
-  for (const auto& [name, value] : fields) requireFinite(name, value);
-  if (!(sqrt_a > 1000.0)) {
+  const std::map<std::string, double> values{
+      {"sqrt_a", sqrt_a}, {"e", e},       {"i0", i0},
+      {"omega0", omega0}, {"omega", omega}, {"m0", m0},
+      {"delta_n", delta_n}, {"idot", idot}, {"omega_dot", omega_dot},
+      {"cuc", cuc},       {"cus", cus},   {"cic", cic},
+      {"cis", cis},       {"crc", crc},   {"crs", crs},
+      {"af0", af0_s},     {"af1", af1},   {"af2", af2_per_s},
+      {"toe", toe_s},     {"week", static_cast<double>(week)}, {"toc", toc.sow},
+      {"accuracy", accuracy_m}, {"fit_interval", fit_half_interval_s}};
+  for (const EphemerisFieldRange& range : ephemerisFieldRanges()) {
+    const double value = values.at(range.field);
+    // toe and toc are seconds of week: the week's end is excluded.
+    const bool end_open = std::string(range.field) == "toe" || std::string(range.field) == "toc";
+    const bool inside = value >= range.lo && (end_open ? value < range.hi : value <= range.hi);
+    if (std::isfinite(value) && inside) continue;
     std::ostringstream out;
-    out << "ephemeris field 'sqrt_a' = " << sqrt_a << " m^0.5 of " << id.str()
-        << ": accepted > 1000 (a semi-major axis above 1000 km)";
-    throw std::invalid_argument(out.str());
+    out << "ephemeris field '" << range.field << "' of " << id.str() << " = " << formatValue(value) << ": accepted "
+        << (std::isfinite(value) ? "" : "a finite value in ") << "[" << formatValue(range.lo) << ", "
+        << formatValue(range.hi) << (end_open ? ")" : "]") << (range.unit[0] != '\0' ? " " : "") << range.unit;
+    throw EphemerisFieldError(range.field, out.str());
   }
-  if (!(e >= 0.0 && e < 1.0)) {
-    std::ostringstream out;
-    out << "ephemeris field 'e' = " << e << " of " << id.str() << ": accepted [0, 1)";
-    throw std::invalid_argument(out.str());
+  if (health < 0) {
+    throw EphemerisFieldError("health", "ephemeris field 'health' of " + id.str() + " = " + std::to_string(health) +
+                                            ": accepted an integer >= 0");
+  }
+  // The clock epoch goes with the orbit's: a week number off by one or more
+  // (a 1024-week era, a BeiDou week) shows up here.
+  const double toc_from_toe = secondsBetween(toc, toeTime());
+  if (!(std::abs(toc_from_toe) <= 0.5 * kSecondsPerWeek)) {
+    throw EphemerisFieldError("week", "ephemeris of " + id.str() + ": the clock epoch toc is " +
+                                          formatValue(toc_from_toe) + " s from toe (week " + std::to_string(week) +
+                                          "): accepted within half a week (check the week number)");
   }
 }
 
@@ -280,6 +322,26 @@ std::optional<KeplerEphemeris> selectEphemeris(const std::vector<KeplerEphemeris
   }
   if (best == nullptr) return std::nullopt;
   return *best;
+}
+
+UsableSpan usableSpan(const std::vector<KeplerEphemeris>& ephemerides, bool galileo, const GpsTime& reference) {
+  UsableSpan span;
+  for (const KeplerEphemeris& eph : ephemerides) {
+    if (eph.health != 0 || (eph.id.system == System::Galileo && !galileo)) continue;
+    const double toe_s = secondsBetween(eph.toeTime(), reference);
+    span.first_s = std::min(span.first_s, toe_s - eph.fit_half_interval_s);
+    span.last_s = std::max(span.last_s, toe_s + eph.fit_half_interval_s);
+  }
+  return span;
+}
+
+int usableSatellites(const std::vector<KeplerEphemeris>& ephemerides, bool galileo, const GpsTime& t) {
+  std::map<SatelliteId, std::vector<KeplerEphemeris>> by_id;
+  for (const KeplerEphemeris& eph : ephemerides)
+    if (eph.id.system == System::Gps || galileo) by_id[eph.id].push_back(eph);
+  int count = 0;
+  for (const auto& [id, records] : by_id) count += selectEphemeris(records, id, t) ? 1 : 0;
+  return count;
 }
 
 std::vector<SatelliteGeometry> visibleSatellites(const std::vector<KeplerEphemeris>& ephemerides, const GpsTime& t_rx,

@@ -127,6 +127,7 @@ RunResult runScenario(const Scenario& scenario, const Trajectory& trajectory, co
   }
   RandomStream epoch_rng(scenario.seed, "gnss.epoch");
   const gnss::GpsTime gnss_start = scenario.gnss.start.plus(scenario.gnss.start_spread_s * epoch_rng.uniform());
+  result.gnss_start = gnss_start;
   Ins ins(initialInsState(scenario, generator.state()),
           options.sensors.baro ? std::optional<BaroLoopConfig>(scenario.baro_loop) : std::nullopt);
   std::optional<HybridFilter> filter;

@@ -387,7 +387,9 @@ void Trajectory::solveRunways() {
     error = next_error;
     end_heading = next_heading;
   }
-  throw std::runtime_error("trajectory: joining the take-off and landing runways did not converge");
+  throw std::invalid_argument(
+      "key 'trajectory.solve_segments': joining the take-off and landing runways by changing these segments' "
+      "durations did not converge (accepted: segments whose durations can join them; check the segments)");
 }
 
 void Trajectory::solveAnchor() {
@@ -410,7 +412,10 @@ void Trajectory::solveAnchor() {
     start_ = earth::addNedOffset(start_, position_error);
     if (position_error.norm() < 1e-5 && std::abs(heading_error) < 1e-11) return;
   }
-  throw std::runtime_error("trajectory: the touchdown anchor did not converge (check the segments)");
+  throw std::invalid_argument(
+      "key 'trajectory.anchor' = touchdown: the start that makes the segments end on the runway could not be "
+      "found (accepted: segments that can be flown to the touchdown point; check the segments' durations, "
+      "turns and speeds)");
 }
 
 TrajectoryGenerator::TrajectoryGenerator(const Trajectory& trajectory)

@@ -17,8 +17,11 @@
 /// Frames: e = ECEF (WGS84), n = local NED. SI units and radians everywhere.
 #include <Eigen/Core>
 #include <compare>
+#include <limits>
 #include <optional>
+#include <stdexcept>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace hybridnav::fusion::gnss {
@@ -98,9 +101,44 @@ struct KeplerEphemeris {
   double fit_half_interval_s = 1e300;
 
   GpsTime toeTime() const { return {week, toe_s}; }
-  /// Throws std::invalid_argument naming the field (sqrt_a > 0, 0 <= e < 1, finite values).
+  /// Throws EphemerisFieldError naming the first field that is not finite or
+  /// lies outside the range the broadcast messages can carry (kEphemerisRanges:
+  /// the ICDs' field ranges with margin, wide enough for the GEO, IGSO and MEO
+  /// orbits of every GNSS and for the eccentric Galileo E14/E18 orbits).
   void validate() const;
 };
+
+/// The field of a KeplerEphemeris that validate() rejected, so that a file
+/// reader can name the line it came from.
+class EphemerisFieldError : public std::invalid_argument {
+ public:
+  EphemerisFieldError(std::string field, const std::string& message)
+      : std::invalid_argument(message), field_(std::move(field)) {}
+  /// The field's name as in kEphemerisRanges ("sqrt_a", "e", "toe", ...).
+  const std::string& field() const { return field_; }
+
+ private:
+  std::string field_;
+};
+
+/// Accepted range of one ephemeris field, in the struct's SI units.
+struct EphemerisFieldRange {
+  const char* field;
+  double lo;
+  double hi;
+  const char* unit;
+};
+/// Every range validate() checks. The broadcast limits (IS-GPS-200 Table
+/// 20-III, Galileo OS SIS ICD Table 60) are, for example, |Crs| < 1024 m,
+/// |Cuc| < 6.2e-5 rad, |delta n| < 1.2e-8 rad/s, |af0| < 1e-3 s (GPS) and
+/// 0.0625 s (Galileo); the ranges below are a few times wider.
+const std::vector<EphemerisFieldRange>& ephemerisFieldRanges();
+
+/// Half the interval around its time of applicability in which a YUMA almanac
+/// orbit is used: one week (almanacs are published about weekly; one several
+/// weeks old no longer says where the satellites are, and a wrong 1024-week
+/// era would put them thousands of kilometres off).
+inline constexpr double kAlmanacHalfInterval_s = 604800.0;
 
 /// ECEF position (m) and velocity (m/s, relative to the rotating ECEF frame)
 /// of a satellite, both expressed in the ECEF frame of the epoch they are for.
@@ -169,6 +207,21 @@ std::vector<SatelliteGeometry> visibleSatellites(const std::vector<KeplerEphemer
 /// interval, nearest toe; std::nullopt if there is none.
 std::optional<KeplerEphemeris> selectEphemeris(const std::vector<KeplerEphemeris>& ephemerides, const SatelliteId& id,
                                                const GpsTime& t);
+
+/// Seconds, relative to a reference epoch, from the first to the last instant
+/// at which some satellite has a usable orbit (healthy, within its fit
+/// interval); -inf/+inf for orbits without a fit interval (almanacs' limits
+/// are finite, nominal constellations are not).
+struct UsableSpan {
+  double first_s = std::numeric_limits<double>::infinity();
+  double last_s = -std::numeric_limits<double>::infinity();
+  bool empty() const { return !(first_s <= last_s); }
+};
+/// The usable span of the GPS records of `ephemerides` (and of the Galileo
+/// ones when `galileo`), relative to `reference`; empty when no record is healthy.
+UsableSpan usableSpan(const std::vector<KeplerEphemeris>& ephemerides, bool galileo, const GpsTime& reference);
+/// Number of satellites (GPS, and Galileo when `galileo`) with a usable orbit at t.
+int usableSatellites(const std::vector<KeplerEphemeris>& ephemerides, bool galileo, const GpsTime& t);
 
 /// Reference epoch of the GPS slot table: 1993-07-01 00:00 UTC, i.e. 00:00:09
 /// GPS time (GPS - UTC was 9 s after the leap second of 30 June 1993).

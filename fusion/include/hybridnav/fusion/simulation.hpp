@@ -50,6 +50,8 @@ struct RunResult {
   std::vector<NeesSample> nees_parts;  ///< the same epochs, by block and axis
   UpdateCounts updates;
   double touchdown_t_s = -1.0;
+  /// GPS time at t = 0 of this run: gnss.start plus the seed's draw in [0, gnss.start_spread_s].
+  gnss::GpsTime gnss_start;
 };
 
 struct RunOptions {
