@@ -13,7 +13,9 @@ add_library(hybridnav_app
   app/src/detector_params.cpp
   app/src/eval_command.cpp
   app/src/detect_command.cpp
-  app/src/export_command.cpp)
+  app/src/export_command.cpp
+  app/src/run_checks.cpp
+  app/src/replay.cpp)
 add_library(hybridnav::app ALIAS hybridnav_app)
 target_include_directories(hybridnav_app PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/app/include>
                                              $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)

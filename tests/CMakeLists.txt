@@ -36,6 +36,13 @@ hybridnav_add_test_area(fusion LIBRARIES hybridnav::fusion GeographicLib::Geogra
 hybridnav_add_test_area(vision LIBRARIES hybridnav::vision)
 if(TARGET hybridnav::app)
   hybridnav_add_test_area(app LIBRARIES hybridnav::app)
+  # The exit-code tests run the program itself.
+  foreach(target hybridnav_app_tests hybridnav_app_long_tests)
+    if(TARGET ${target} AND TARGET hybridnav)
+      add_dependencies(${target} hybridnav)
+      target_compile_definitions(${target} PRIVATE HYBRIDNAV_PROGRAM="$<TARGET_FILE:hybridnav>")
+    endif()
+  endforeach()
 endif()
 if(TARGET hybridnav::render)
   hybridnav_add_test_area(render LIBRARIES hybridnav::render)

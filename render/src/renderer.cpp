@@ -284,7 +284,7 @@ SceneRenderer::SceneRenderer(const Scene& scene, const geometry::CameraIntrinsic
     GLint max_samples = 0;
     glGetIntegerv(GL_MAX_SAMPLES, &max_samples);
     if (options.multisamples > max_samples)
-      throw RenderError(std::string(backendName(options.backend)) + ": multisamples = " +
+      throw RenderOptionError(std::string(backendName(options.backend)) + ": multisamples = " +
                         std::to_string(options.multisamples) + " is more than this OpenGL implementation offers (" +
                         std::to_string(max_samples) + "; accepted: 0, or 2 to " + std::to_string(max_samples) + ")");
   }

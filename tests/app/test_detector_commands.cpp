@@ -117,7 +117,7 @@ TEST_CASE("detect: bad inputs name the file or key", "[app][detector]") {
     const Captured c = run("detect", {"--image", (dir / "text.png").string()});
     CHECK(c.code == 2);
     CHECK(oneLine(c.err));
-    CHECK_THAT(c.err, Contains("text.png: not a readable image"));
+    CHECK_THAT(c.err, Contains("text.png: not a PNG or JPEG image"));
   }
   {
     writeFile(dir / "params.yaml", "canny_low: 20\ncanny_lo: 5\n");

@@ -302,17 +302,105 @@ std::vector<EvaluatedFrame> evaluatedFrames(const Sequence& sequence, const std:
   return out;
 }
 
-cv::Mat readImage(const std::string& path) {
-  if (!fs::exists(path)) throw std::runtime_error(path + ": image file not found");
-  if (fs::is_directory(path)) throw std::runtime_error(path + ": is a folder, not an image");
+namespace {
+
+std::uint32_t bigEndian(const std::vector<unsigned char>& b, std::size_t at, int bytes) {
+  std::uint32_t value = 0;
+  for (int k = 0; k < bytes; ++k) value = (value << 8) | b[at + static_cast<std::size_t>(k)];
+  return value;
+}
+
+struct HeaderSize {
+  std::uint32_t width = 0, height = 0;
+};
+
+/// PNG (ISO/IEC 15948): signature, IHDR first (width, height), IEND last.
+HeaderSize pngSize(const std::vector<unsigned char>& b, const std::string& name) {
+  if (b.size() < 33 || std::string(b.begin() + 12, b.begin() + 16) != "IHDR")
+    throw ImageFileError(name + ": not a complete PNG image (no IHDR header)");
+  static const std::string kEnd = "IEND";
+  if (std::search(b.begin() + 33, b.end(), kEnd.begin(), kEnd.end()) == b.end())
+    throw ImageFileError(name + ": PNG image ends early (no IEND chunk: truncated file?)");
+  return {bigEndian(b, 16, 4), bigEndian(b, 20, 4)};
+}
+
+/// JPEG (ITU-T T.81 B.1): markers up to the first start of scan; the frame
+/// header (SOFn) holds the size; an end-of-image marker must follow the scan
+/// (entropy-coded data never contain FF D9: an FF there is stuffed with 00).
+HeaderSize jpegSize(const std::vector<unsigned char>& b, const std::string& name) {
+  std::size_t at = 2;
+  std::optional<HeaderSize> size;
+  std::size_t scan = 0;
+  while (at + 4 <= b.size()) {
+    if (b[at] != 0xFF) throw ImageFileError(name + ": not a valid JPEG image (bad marker structure)");
+    const unsigned char marker = b[at + 1];
+    if (marker == 0xFF) {  // fill byte
+      ++at;
+      continue;
+    }
+    if (marker == 0x01 || (marker >= 0xD0 && marker <= 0xD8)) {  // markers without a length
+      at += 2;
+      continue;
+    }
+    const std::size_t length = bigEndian(b, at + 2, 2);
+    if (length < 2 || at + 2 + length > b.size())
+      throw ImageFileError(name + ": JPEG image ends early (a header segment is cut: truncated file?)");
+    const bool frame = marker >= 0xC0 && marker <= 0xCF && marker != 0xC4 && marker != 0xC8 && marker != 0xCC;
+    if (frame && length >= 7) size = HeaderSize{bigEndian(b, at + 7, 2), bigEndian(b, at + 5, 2)};
+    if (marker == 0xDA) {
+      scan = at + 2 + length;
+      break;
+    }
+    at += 2 + length;
+  }
+  if (!size || scan == 0) throw ImageFileError(name + ": JPEG image ends early (no frame header or scan)");
+  bool end_of_image = false;
+  for (std::size_t k = b.size() - 1; k > scan && !end_of_image; --k) end_of_image = b[k - 1] == 0xFF && b[k] == 0xD9;
+  if (!end_of_image) throw ImageFileError(name + ": JPEG image ends early (no end-of-image marker: truncated file?)");
+  return *size;
+}
+
+}  // namespace
+
+cv::Mat decodeImage(const std::vector<unsigned char>& bytes, const std::string& name) {
+  static const unsigned char kPng[8] = {0x89, 'P', 'N', 'G', 0x0D, 0x0A, 0x1A, 0x0A};
+  HeaderSize size;
+  if (bytes.size() >= 8 && std::equal(kPng, kPng + 8, bytes.begin())) {
+    size = pngSize(bytes, name);
+  } else if (bytes.size() >= 3 && bytes[0] == 0xFF && bytes[1] == 0xD8 && bytes[2] == 0xFF) {
+    size = jpegSize(bytes, name);
+  } else {
+    throw ImageFileError(name + ": not a PNG or JPEG image");
+  }
+  if (size.width == 0 || size.height == 0 || size.width > kMaxImageSide_px || size.height > kMaxImageSide_px)
+    throw ImageFileError(name + ": " + std::to_string(size.width) + " x " + std::to_string(size.height) +
+                             " px: accepted 1 to " + std::to_string(kMaxImageSide_px) + " px on each side");
   cv::Mat image;
   try {
-    image = cv::imread(path, cv::IMREAD_COLOR);
+    image = cv::imdecode(bytes, cv::IMREAD_COLOR);
   } catch (const cv::Exception&) {
     image.release();
   }
-  if (image.empty()) throw std::runtime_error(path + ": not a readable image (PNG, JPEG, ... expected)");
+  if (image.empty() || image.cols != static_cast<int>(size.width) || image.rows != static_cast<int>(size.height))
+    throw ImageFileError(name + ": not a readable PNG or JPEG image");
   return image;
+}
+
+cv::Mat readImage(const std::string& path) {
+  std::error_code ec;
+  if (!fs::exists(path, ec)) throw ImageFileError(path + ": image file not found");
+  if (fs::is_directory(path, ec)) throw ImageFileError(path + ": is a folder, not an image");
+  // An 8192 x 8192 PNG compresses random pixels to about 200 MB.
+  constexpr std::uintmax_t kMaxFileBytes = 512u << 20;
+  const std::uintmax_t file_bytes = fs::file_size(path, ec);
+  if (ec || file_bytes > kMaxFileBytes)
+    throw ImageFileError(path + ": " + (ec ? "cannot read the file size" : std::to_string(file_bytes) + " bytes") +
+                             ": accepted an image file of at most 512 MiB");
+  std::ifstream in(path, std::ios::binary);
+  std::vector<unsigned char> bytes(static_cast<std::size_t>(file_bytes));
+  if (!in || !in.read(reinterpret_cast<char*>(bytes.data()), static_cast<std::streamsize>(bytes.size())))
+    throw ImageFileError(path + ": cannot read the file");
+  return decodeImage(bytes, path);
 }
 
 CornerPrior priorFromDetection(const CornerDetection& detection, double min_sigma_px) {

@@ -60,6 +60,7 @@ void Arguments::parse(const std::vector<std::string>& args) {
       *f->second = true;
     } else if (auto w = with_value_.find(a); w != with_value_.end()) {
       if (i + 1 >= args.size()) throw ConfigError("option " + a + ": a value is required");
+      if (args[i + 1].empty()) throw ConfigError("option " + a + ": an empty value (see --help for what it accepts)");
       w->second(args[++i]);
     } else {
       throw ConfigError("unknown option '" + a + "' (see --help)");

@@ -21,8 +21,9 @@ geometry::Camera loadCamera(const std::string& path) {
   geometry::Camera camera;
   camera.name = c.text("name", std::filesystem::path(path).stem().string());
   geometry::CameraIntrinsics& k = camera.intrinsics;
-  k.width = static_cast<int>(c.number("intrinsics.width_px", 1280.0, 16.0, 16384.0, "px"));
-  k.height = static_cast<int>(c.number("intrinsics.height_px", 1024.0, 16.0, 16384.0, "px"));
+  const double max_side = geometry::CameraIntrinsics::kMaxSide_px;
+  k.width = static_cast<int>(c.number("intrinsics.width_px", 1280.0, 16.0, max_side, "px"));
+  k.height = static_cast<int>(c.number("intrinsics.height_px", 1024.0, 16.0, max_side, "px"));
   if (c.number("intrinsics.width_px", 1280.0) != k.width) c.fail("intrinsics.width_px", "(fractional)", "an integer");
   if (c.number("intrinsics.height_px", 1024.0) != k.height)
     c.fail("intrinsics.height_px", "(fractional)", "an integer");

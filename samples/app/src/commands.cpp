@@ -2,6 +2,7 @@
 
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -19,12 +20,16 @@
 #include "hybridnav/app/plots.hpp"
 #include "hybridnav/app/render_command.hpp"
 #include "hybridnav/app/report.hpp"
+#include "hybridnav/app/replay.hpp"
 #include "hybridnav/app/results.hpp"
+#include "hybridnav/app/run_checks.hpp"
 #include "hybridnav/app/scenario_loader.hpp"
 #include "hybridnav/fusion/evaluation.hpp"
+#include "hybridnav/fusion/gnss_files.hpp"
 #include "hybridnav/fusion/montecarlo.hpp"
 #include "hybridnav/fusion/simulation.hpp"
 #include "hybridnav/geometry/rotation.hpp"
+#include "hybridnav/vision/evaluation.hpp"
 
 namespace hybridnav::app {
 namespace {
@@ -35,6 +40,7 @@ struct Options {
   std::optional<std::uint64_t> seed;
   std::vector<std::string> sets;
   std::string sensors = "gnss,baro";
+  std::string replay;  ///< result folder whose run is repeated
   int runs = 100;
   int threads = 0;
   bool quiet = false;
@@ -48,7 +54,14 @@ const char* kCommonHelp =
     "                    --set sim.errors=off, --set trajectory.segments.2.bank_deg=20)\n"
     "  --out DIR         result folder (required); written as DIR.partial, renamed when complete\n"
     "  --quiet           no progress on stderr\n"
-    "  --help            this text\n";
+    "  --help            this text\n"
+    "Exit code: 0 done; 2 bad input (option, key, value, file), with one line naming it and what is\n"
+    "accepted, and no result folder; 1 internal failure (e.g. a non-finite filter output).\n";
+
+const char* kReplayHelp =
+    "  --replay DIR      repeat the run of result folder DIR exactly: its config_used.yaml (every key,\n"
+    "                    numbers bit-exact), its sensors and seed; --seed S+k repeats run k of a\n"
+    "                    montecarlo folder. Not with --scenario or --set.\n";
 
 std::string simulateHelp() {
   return std::string(
@@ -59,7 +72,7 @@ std::string simulateHelp() {
              "  baro.csv    baro altitude (ellipsoidal m) at baro.rate_hz\n"
              "  gnss.csv    pseudoranges of gnss.mode at gnss.rate_hz (t_s: seconds of GPS week)\n"
              "  config_used.yaml, segments.csv\n") +
-         kCommonHelp;
+         kReplayHelp + kCommonHelp;
 }
 
 std::string monteCarloHelp() {
@@ -87,7 +100,7 @@ std::string runHelp() {
              "Writes truth.csv, nav.csv (same columns plus one-sigma columns, nan without a filter),\n"
              "errors.csv (nav minus truth: NED m, m/s, deg), summary.json and report.md (95th percentiles\n"
              "per window), epoch_stats.csv, config_used.yaml.\n") +
-         kCommonHelp;
+         kReplayHelp + kCommonHelp;
 }
 
 Options parseOptions(const std::vector<std::string>& args, bool allow_sensors, bool allow_runs) {
@@ -98,6 +111,7 @@ Options parseOptions(const std::vector<std::string>& args, bool allow_sensors, b
   a.integer("--seed", 0, 999999999999999L, &seed);
   if (allow_sensors) a.text("--sensors", &o.sensors);
   if (allow_runs) a.integer("--runs", 1, 100000, &runs).integer("--threads", 1, 256, &threads);
+  else a.text("--replay", &o.replay);
   a.parse(args);
   o.help = a.help();
   if (seed >= 0) o.seed = static_cast<std::uint64_t>(seed);
@@ -122,10 +136,15 @@ fusion::SensorSet parseSensors(const std::string& list) {
 }
 
 LoadedScenario load(const Options& o) {
-  const std::string path = o.scenario.empty() ? defaultScenarioPath() : o.scenario;
+  if (!o.replay.empty()) {
+    if (!o.scenario.empty() || !o.sets.empty())
+      throw ConfigError("--replay " + o.replay +
+                        ": the scenario is the folder's config_used.yaml; --scenario and --set are not accepted with it");
+    return loadUsedScenario((std::filesystem::path(o.replay) / "config_used.yaml").string(), o.seed);
+  }
   std::vector<std::string> sets = o.sets;
   if (o.seed) sets.push_back("sim.seed=" + std::to_string(*o.seed));
-  return loadScenario(path, sets);
+  return loadScenario(o.scenario.empty() ? defaultScenarioPath() : o.scenario, sets);
 }
 
 std::function<void(double)> progressPrinter(const std::string& label, bool quiet) {
@@ -169,7 +188,11 @@ int simulateRunOrMonteCarlo(const std::vector<std::string>& args, Mode mode) {
     return 0;
   }
   if (o.out.empty()) throw ConfigError(std::string(name) + ": --out DIR is required (see --help)");
-  const fusion::SensorSet sensors = mode != Mode::Simulate ? parseSensors(o.sensors) : fusion::SensorSet{};
+  const std::optional<ReplayRecord> replayed =
+      o.replay.empty() ? std::nullopt : std::optional<ReplayRecord>(readReplayRecord(o.replay));
+  const bool sensors_given = std::find(args.begin(), args.end(), "--sensors") != args.end();
+  const std::string sensor_list = replayed && !sensors_given ? replayed->sensors : o.sensors;
+  const fusion::SensorSet sensors = mode != Mode::Simulate ? parseSensors(sensor_list) : fusion::SensorSet{};
   const auto started = std::chrono::steady_clock::now();
   const LoadedScenario loaded = load(o);
   ResultDir dir(o.out);
@@ -180,6 +203,7 @@ int simulateRunOrMonteCarlo(const std::vector<std::string>& args, Mode mode) {
   options.progress = mode == Mode::MonteCarlo ? std::function<void(double)>{} : progressPrinter(name, o.quiet);
   std::optional<fusion::Trajectory> built;
   std::vector<fusion::RunResult> runs;
+  std::vector<std::uint64_t> seeds;
   try {
     built.emplace(loaded.scenario.trajectory);
     if (mode == Mode::MonteCarlo) {
@@ -189,17 +213,26 @@ int simulateRunOrMonteCarlo(const std::vector<std::string>& args, Mode mode) {
       mc.run = options;
       const auto printer = progressPrinter("montecarlo", o.quiet);
       if (printer) mc.progress = [printer](int done, int total) { printer(static_cast<double>(done) / total); };
-      runs = fusion::runMonteCarlo(loaded.scenario, *built, mc).runs;
+      fusion::MonteCarloResult campaign = fusion::runMonteCarlo(loaded.scenario, *built, mc);
+      runs = std::move(campaign.runs);
+      seeds = std::move(campaign.seeds);
     } else {
       runs.push_back(fusion::runScenario(loaded.scenario, *built, options));
+      seeds.push_back(loaded.scenario.seed);
     }
   } catch (const std::invalid_argument& e) {
     throw ConfigError(loaded.scenario.source_file + ": " + e.what());
   }
+  for (std::size_t k = 0; k < runs.size(); ++k) {
+    requireFiniteRun(runs[k], seeds[k]);
+    gnssCoverageLoss(loaded, runs[k], seeds[k]);  // throws when the file does not cover the run's start
+  }
+  if (replayed) checkReplay(*replayed, seeds, runs);
+  dir.addJson(runRecordJson(args, sensor_list, seeds, runs));
   const fusion::Trajectory& trajectory = *built;
   const fusion::RunResult& first = runs.front();
   writeNavCsv(dir.file("truth.csv"), first.truth, false);
-  writeConfigUsed(dir.file("config_used.yaml"), loaded.used);
+  writeConfigUsed(dir.file("config_used.yaml"), loaded.used, drawsComment(seeds, runs));
   writeSegments(dir.file("segments.csv"), trajectory);
   if (mode == Mode::Simulate) {
     writeImuCsv(dir.file("imu.csv"), first.imu);
@@ -222,6 +255,12 @@ int simulateRunOrMonteCarlo(const std::vector<std::string>& args, Mode mode) {
 
 }  // namespace
 
+bool isInputError(const std::exception& e) {
+  return dynamic_cast<const ConfigError*>(&e) != nullptr || dynamic_cast<const std::invalid_argument*>(&e) != nullptr ||
+         dynamic_cast<const fusion::gnss::NavigationFileError*>(&e) != nullptr ||
+         dynamic_cast<const vision::ImageFileError*>(&e) != nullptr;
+}
+
 std::string programUsage() {
   return "usage: hybridnav <command> [options]   (hybridnav <command> --help for its options)\n"
          "commands:\n"
@@ -234,7 +273,10 @@ std::string programUsage() {
          "  tune           grid search of the detector parameters on rendered sequences\n"
          "  export         tracks as KML or GeoJSON, rendered sequences as COCO keypoints or LARD labels\n"
          "  --version      the version and the git commit it was built from\n"
-         "  --help         this list\n";
+         "  --help         this list\n"
+         "exit code (every command): 0 done; 2 bad input of any kind (option, scenario key, value, file),\n"
+         "with one line on stderr naming the file, key or value and what is accepted, and no result\n"
+         "folder written or replaced; 1 an internal failure (a bug: please report it).\n";
 }
 
 int runCommand(const std::string& command, const std::vector<std::string>& args) {
@@ -249,10 +291,8 @@ int runCommand(const std::string& command, const std::vector<std::string>& args)
     if (command == "export") return exportCommand(args);
     std::cerr << "hybridnav: unknown command '" << command << "'\n" << programUsage();
     return 2;
-  } catch (const ConfigError& e) {
-    std::cerr << "hybridnav " << command << ": error: " << e.what() << "\n";
-    return 2;
-  } catch (const std::invalid_argument& e) {
+  } catch (const std::exception& e) {
+    if (!isInputError(e)) throw;  // an internal failure: main() reports it, exit code 1
     std::cerr << "hybridnav " << command << ": error: " << e.what() << "\n";
     return 2;
   }

@@ -1,8 +1,8 @@
 #include "hybridnav/app/config.hpp"
 
-#include <filesystem>
-
+#include <charconv>
 #include <cmath>
+#include <filesystem>
 #include <functional>
 #include <sstream>
 
@@ -13,11 +13,42 @@ bool isIndex(const std::string& part) {
   return !part.empty() && part.find_first_not_of("0123456789") == std::string::npos;
 }
 
+/// A list index; nothing if it does not fit (an index past 2^64 is past any list).
+std::optional<std::size_t> parseIndex(const std::string& part) {
+  std::size_t index = 0;
+  const auto [end, error] = std::from_chars(part.data(), part.data() + part.size(), index);
+  if (error != std::errc() || end != part.data() + part.size()) return std::nullopt;
+  return index;
+}
+
+std::string lineOf(const std::string& name, const YAML::Node& node) {
+  return name + ":" + std::to_string(node.Mark().line + 1) + ": ";
+}
+
+/// The shortest text that reads back as the same double, so that a run
+/// replayed from its config_used.yaml uses bit-identical values.
 std::string format(double value) {
-  std::ostringstream out;
-  out.precision(12);
-  out << value;
-  return out.str();
+  char buffer[64];
+  const auto [end, error] = std::to_chars(buffer, buffer + sizeof buffer, value);
+  return error == std::errc() ? std::string(buffer, end) : std::string("nan");
+}
+
+/// A text value as a YAML scalar that reads back as the same text.
+std::string yamlScalar(const std::string& text) {
+  const bool plain = !text.empty() && text.find_first_of("\"\\#\n\t\r") == std::string::npos &&
+                     std::string("-?:,[]{}&*!|>'%@` ").find(text.front()) == std::string::npos &&
+                     text.back() != ' ' && text.back() != ':' && text.find(": ") == std::string::npos &&
+                     text != "~" && text != "null" && text != "Null" && text != "NULL";
+  if (plain) return text;
+  std::string out = "\"";
+  for (char ch : text) {
+    if (ch == '"' || ch == '\\') out += '\\', out += ch;
+    else if (ch == '\n') out += "\\n";
+    else if (ch == '\t') out += "\\t";
+    else if (ch == '\r') out += "\\r";
+    else out += ch;
+  }
+  return out + "\"";
 }
 
 }  // namespace
@@ -42,18 +73,68 @@ std::optional<double> parseNumber(const std::string& text) {
   return value;
 }
 
+void requireFile(const std::string& path, const std::string& what) {
+  std::error_code ec;
+  const auto status = std::filesystem::status(path, ec);
+  if (ec && ec != std::errc::no_such_file_or_directory)
+    throw ConfigError(path + ": " + what + " cannot be read (" + ec.message() + ")");
+  if (!std::filesystem::exists(status)) throw ConfigError(path + ": " + what + " not found");
+  if (std::filesystem::is_directory(status)) throw ConfigError(path + ": is a directory, expected a " + what);
+}
+
+void checkYamlKeys(const YAML::Node& root, const std::string& name, bool reject_empty) {
+  std::function<void(const YAML::Node&)> walk = [&](const YAML::Node& node) {
+    if (node.IsSequence()) {
+      for (const auto& item : node) walk(item);
+    } else if (node.IsMap()) {
+      std::map<std::string, int> first_line;
+      for (const auto& item : node) {
+        if (!item.first.IsScalar())
+          throw ConfigError(lineOf(name, item.first) + "a key must be a plain name, found a " +
+                            (item.first.IsSequence() ? "list" : item.first.IsMap() ? "mapping" : "null") +
+                            " used as a key");
+        const std::string key = item.first.Scalar();
+        const auto [it, inserted] = first_line.emplace(key, item.first.Mark().line + 1);
+        if (!inserted)
+          throw ConfigError(lineOf(name, item.first) + "key '" + key + "' given twice (first on line " +
+                            std::to_string(it->second) + ")");
+        if (reject_empty && item.second.IsNull())
+          throw ConfigError(lineOf(name, item.first) + "key '" + key +
+                            "' has no value (give one, or remove the key for its default)");
+        walk(item.second);
+      }
+    }
+  };
+  walk(root);
+}
+
 YAML::Node loadYamlFile(const std::string& path, const std::string& what) {
-  if (!std::filesystem::exists(path)) throw ConfigError(path + ": " + what + " not found");
+  requireFile(path, what);
+  YAML::Node root;
   try {
-    return YAML::LoadFile(path);
+    root = YAML::LoadFile(path);
   } catch (const YAML::BadFile&) {
     throw ConfigError(path + ": cannot open the file");
   } catch (const YAML::Exception& e) {
     throw ConfigError(path + ":" + std::to_string(e.mark.line + 1) + ": malformed YAML: " + e.msg);
   }
+  checkYamlKeys(root, path, false);
+  return root;
+}
+
+YAML::Node parseYamlText(const std::string& yaml, const std::string& name) {
+  YAML::Node root;
+  try {
+    root = YAML::Load(yaml);
+  } catch (const YAML::Exception& e) {
+    throw ConfigError(name + ":" + std::to_string(e.mark.line + 1) + ": malformed YAML: " + e.msg);
+  }
+  checkYamlKeys(root, name, false);
+  return root;
 }
 
 Config Config::load(const std::string& path) {
+  requireFile(path, "YAML file");
   Config c;
   c.name_ = path;
   try {
@@ -64,6 +145,50 @@ Config Config::load(const std::string& path) {
     throw ConfigError(path + ":" + std::to_string(e.mark.line + 1) + ": malformed YAML: " + e.msg);
   }
   if (!c.root_.IsMap()) throw ConfigError(path + ": expected a YAML mapping at the top level");
+  checkYamlKeys(c.root_, path, true);
+  return c;
+}
+
+Config Config::loadFlat(const std::string& path) {
+  const YAML::Node flat = loadYamlFile(path, "config_used.yaml file");
+  if (!flat.IsMap()) throw ConfigError(path + ": expected a mapping of dotted keys to values (config_used.yaml)");
+  Config c;
+  c.name_ = path;
+  c.root_ = YAML::Node(YAML::NodeType::Map);
+  for (const auto& item : flat) {
+    const std::string key = item.first.Scalar();
+    const auto parts = splitKey(key);
+    YAML::Node current;
+    current.reset(c.root_);
+    for (std::size_t i = 0; i < parts.size(); ++i) {
+      const bool last = i + 1 == parts.size();
+      const bool next_is_index = !last && isIndex(parts[i + 1]);
+      YAML::Node child;
+      if (current.IsSequence()) {
+        const std::optional<std::size_t> index = parseIndex(parts[i]);
+        if (!index || *index > current.size() || *index > 100000)
+          throw ConfigError(lineOf(path, item.first) + "key '" + key + "': list index " + parts[i] +
+                            " out of order (entries are numbered from 0)");
+        if (*index == current.size()) current.push_back(YAML::Node());
+        if (last) {
+          current[*index] = item.second;
+          break;
+        }
+        if (!current[*index].IsMap() && !current[*index].IsSequence())
+          current[*index] = YAML::Node(next_is_index ? YAML::NodeType::Sequence : YAML::NodeType::Map);
+        child.reset(current[*index]);
+      } else {
+        if (last) {
+          current[parts[i]] = item.second;
+          break;
+        }
+        if (!current[parts[i]].IsMap() && !current[parts[i]].IsSequence())
+          current[parts[i]] = YAML::Node(next_is_index ? YAML::NodeType::Sequence : YAML::NodeType::Map);
+        child.reset(current[parts[i]]);
+      }
+      current.reset(child);
+    }
+  }
   return c;
 }
 
@@ -77,6 +202,7 @@ Config Config::fromString(const std::string& yaml, const std::string& name) {
   }
   if (c.root_.IsNull()) c.root_ = YAML::Node(YAML::NodeType::Map);
   if (!c.root_.IsMap()) throw ConfigError(name + ": expected a YAML mapping at the top level");
+  checkYamlKeys(c.root_, name, true);
   return c;
 }
 
@@ -91,17 +217,20 @@ void Config::set(const std::string& assignment) {
   } catch (const YAML::Exception& e) {
     throw ConfigError("--set '" + assignment + "': malformed value: " + e.msg);
   }
+  if (value.IsNull())
+    throw ConfigError("--set '" + assignment + "': an empty value (give one, e.g. --set imu.rate_hz=200)");
+  checkYamlKeys(value, "--set '" + assignment + "'", true);
   YAML::Node current;
   current.reset(root_);
   const auto parts = splitKey(key);
   for (std::size_t i = 0; i + 1 < parts.size(); ++i) {
     YAML::Node child;
     if (current.IsSequence() && isIndex(parts[i])) {
-      const std::size_t index = std::stoul(parts[i]);
-      if (index >= current.size())
+      const std::optional<std::size_t> index = parseIndex(parts[i]);
+      if (!index || *index >= current.size())
         throw ConfigError("--set '" + key + "': index " + parts[i] + " out of range (the list has " +
                           std::to_string(current.size()) + " entries)");
-      child.reset(current[index]);
+      child.reset(current[*index]);
     } else {
       if (!current.IsMap()) throw ConfigError("--set '" + key + "': '" + parts[i] + "' is not a section");
       if (!current[parts[i]].IsMap() && !current[parts[i]].IsSequence())
@@ -111,9 +240,11 @@ void Config::set(const std::string& assignment) {
     current.reset(child);
   }
   if (current.IsSequence() && isIndex(parts.back())) {
-    const std::size_t index = std::stoul(parts.back());
-    if (index >= current.size()) throw ConfigError("--set '" + key + "': index out of range");
-    current[index] = value;
+    const std::optional<std::size_t> index = parseIndex(parts.back());
+    if (!index || *index >= current.size())
+      throw ConfigError("--set '" + key + "': index " + parts.back() + " out of range (the list has " +
+                        std::to_string(current.size()) + " entries)");
+    current[*index] = value;
   } else {
     current[parts.back()] = value;
   }
@@ -127,9 +258,9 @@ YAML::Node Config::find(const std::string& key) const {
   for (const auto& part : splitKey(key)) {
     YAML::Node child;
     if (current.IsSequence() && isIndex(part)) {
-      const std::size_t index = std::stoul(part);
-      if (index >= current.size()) return YAML::Node();
-      child.reset(current[index]);
+      const std::optional<std::size_t> index = parseIndex(part);
+      if (!index || *index >= current.size()) return YAML::Node();
+      child.reset(current[*index]);
     } else if (current.IsMap()) {
       const YAML::Node& const_current = current;
       if (!const_current[part]) return YAML::Node();
@@ -186,6 +317,29 @@ double Config::number(const std::string& key, double fallback, double lo, double
   return value;
 }
 
+std::int64_t Config::integer(const std::string& key, std::int64_t fallback, std::int64_t lo, std::int64_t hi) {
+  read_.insert(key);
+  const YAML::Node n = find(key);
+  std::int64_t value = fallback;
+  const std::string accepted = "an integer in [" + std::to_string(lo) + ", " + std::to_string(hi) + "]";
+  if (n.IsDefined() && !n.IsNull()) {
+    if (!n.IsScalar()) fail(key, "(not a scalar)", accepted);
+    const std::string& text = n.Scalar();
+    const char* begin = text.data() + (text.size() > 1 && text[0] == '+' ? 1 : 0);
+    const auto [end, error] = std::from_chars(begin, text.data() + text.size(), value);
+    if (error != std::errc() || end != text.data() + text.size() || text.empty()) fail(key, "'" + text + "'", accepted);
+  }
+  if (value < lo || value > hi) fail(key, std::to_string(value), accepted);
+  used_[key] = std::to_string(value);
+  return value;
+}
+
+std::optional<std::int64_t> Config::maybeInteger(const std::string& key, std::int64_t lo, std::int64_t hi) {
+  read_.insert(key);
+  if (!has(key)) return std::nullopt;
+  return integer(key, lo, lo, hi);
+}
+
 std::string Config::text(const std::string& key, const std::string& fallback) {
   read_.insert(key);
   const YAML::Node n = find(key);
@@ -194,7 +348,7 @@ std::string Config::text(const std::string& key, const std::string& fallback) {
     if (!n.IsScalar()) fail(key, "(not a scalar)", "a string");
     value = n.Scalar();
   }
-  used_[key] = value;
+  used_[key] = yamlScalar(value);
   return value;
 }
 
@@ -264,10 +418,15 @@ void Config::rejectUnknownKeys() const {
       for (const auto& item : node) {
         const std::string key = prefix.empty() ? item.first.Scalar() : prefix + "." + item.first.Scalar();
         if (read_.count(key)) continue;
-        if (item.second.IsMap() || item.second.IsSequence()) {
+        if ((item.second.IsMap() || item.second.IsSequence()) && item.second.size() > 0) {
           walk(item.second, key);
           continue;
         }
+        // An empty section is harmless only under a name that holds keys read.
+        const auto section = read_.lower_bound(key + ".");
+        if ((item.second.IsMap() || item.second.IsSequence()) && section != read_.end() &&
+            section->rfind(key + ".", 0) == 0)
+          continue;
         throw ConfigError(name_ + ": unknown key '" + key + "' (see the keys of assets/scenarios/lfbo_approach.yaml)");
       }
     } else if (node.IsSequence()) {

@@ -40,8 +40,14 @@ std::string detectHelp() {
          "  --params F   detector parameters YAML (see `hybridnav tune`, best_params.yaml)\n";
 }
 
-std::vector<vision::CornerPrior> loadPriors(const std::string& path) {
-  const YAML::Node root = loadYamlFile(path, "prior file");
+std::string matrixJson(const Eigen::Matrix2d& m, int digits) {
+  return "[[" + jsonNumber(m(0, 0), digits) + ", " + jsonNumber(m(0, 1), digits) + "], [" + jsonNumber(m(1, 0), digits) + ", " +
+         jsonNumber(m(1, 1), digits) + "]]";
+}
+
+}  // namespace
+
+std::vector<vision::CornerPrior> priorsFromNode(const YAML::Node& root, const std::string& path) {
   auto line = [&](const YAML::Node& n) { return path + ":" + std::to_string(n.Mark().line + 1) + ": "; };
   if (!root.IsMap() || !root["corners"] || !root["corners"].IsSequence())
     throw ConfigError(path + ": expected {corners: [{corner, u_px, v_px, sigma_px | cov_px2}, ...]}");
@@ -96,12 +102,13 @@ std::vector<vision::CornerPrior> loadPriors(const std::string& path) {
   return priors;
 }
 
-std::string matrixJson(const Eigen::Matrix2d& m, int digits) {
-  return "[[" + jsonNumber(m(0, 0), digits) + ", " + jsonNumber(m(0, 1), digits) + "], [" + jsonNumber(m(1, 0), digits) + ", " +
-         jsonNumber(m(1, 1), digits) + "]]";
+std::vector<vision::CornerPrior> loadCornerPriors(const std::string& path) {
+  return priorsFromNode(loadYamlFile(path, "prior file"), path);
 }
 
-}  // namespace
+std::vector<vision::CornerPrior> parseCornerPriors(const std::string& yaml, const std::string& name) {
+  return priorsFromNode(parseYamlText(yaml, name), name);
+}
 
 int detectCommand(const std::vector<std::string>& args) {
   std::string image_path, camera_path, prior_path, params_path;
@@ -119,7 +126,7 @@ int detectCommand(const std::vector<std::string>& args) {
   std::optional<geometry::Camera> camera;
   if (!camera_path.empty()) camera = loadCamera(camera_path);
   const std::vector<vision::CornerPrior> priors =
-      prior_path.empty() ? std::vector<vision::CornerPrior>{} : loadPriors(prior_path);
+      prior_path.empty() ? std::vector<vision::CornerPrior>{} : loadCornerPriors(prior_path);
   cv::Mat image;
   try {
     image = vision::readImage(image_path);

@@ -67,13 +67,7 @@ vision::DetectorParams loadDetectorParams(const std::string& path) {
 }
 
 vision::DetectorParams parseDetectorParams(const std::string& yaml, const std::string& name) {
-  YAML::Node root;
-  try {
-    root = YAML::Load(yaml);
-  } catch (const YAML::Exception& e) {
-    throw ConfigError(name + ":" + std::to_string(e.mark.line + 1) + ": malformed YAML: " + e.msg);
-  }
-  return fromNode(root, name);
+  return fromNode(parseYamlText(yaml, name), name);
 }
 
 std::string detectorParamsYaml(const vision::DetectorParams& params, const std::string& header) {

@@ -7,6 +7,8 @@
 #include <iostream>
 #include <limits>
 #include <memory>
+#include <optional>
+#include <sstream>
 #include <string>
 
 #include "hybridnav/app/arguments.hpp"
@@ -84,15 +86,18 @@ std::string renderHelp() {
 
 RenderArgs parseArgs(const std::vector<std::string>& args) {
   RenderArgs o;
-  double msaa = 0.0;
+  long msaa = 0;
   Arguments a;
   a.text("--out", &o.out).text("--scenario", &o.scenario).text("--camera", &o.camera).text("--backend", &o.backend);
   a.list("--set", &o.sets).flag("--quiet", &o.quiet).integer("--every", 1, 1000000, &o.every);
   a.number("--rate", 0.1, 100.0, &o.rate_hz).number("--from", -1e7, 1e7, &o.from_s).number("--to", -1e7, 1e7, &o.to_s);
-  a.number("--msaa", 0, 16, &msaa);
+  a.integer("--msaa", 0, 16, &msaa);
   a.parse(args);
   o.help = a.help();
   o.multisamples = static_cast<int>(msaa);
+  if (o.from_s > o.to_s)
+    throw ConfigError("--from " + std::to_string(o.from_s) + " --to " + std::to_string(o.to_s) +
+                      ": accepted --from S <= --to T");
   return o;
 }
 
@@ -269,7 +274,13 @@ int run(const RenderArgs& o) {
   options.conditions.noise_sigma_dn = spec.noise_sigma_dn;
   options.conditions.noise_seed = spec.noise_seed;
   const render::Scene scene = render::buildAirportScene(airport);
-  render::SceneRenderer renderer(scene, camera.intrinsics, options);
+  std::optional<render::SceneRenderer> built;
+  try {
+    built.emplace(scene, camera.intrinsics, options);
+  } catch (const render::RenderOptionError& e) {
+    throw ConfigError(std::string("--msaa ") + std::to_string(o.multisamples) + ": " + e.what());
+  }
+  render::SceneRenderer& renderer = *built;
   if (!o.quiet) std::fprintf(stderr, "render: %s\n", renderer.context().description().c_str());
 
   std::FILE* truth_csv = std::fopen(dir.file("groundtruth.csv").c_str(), "w");
@@ -352,6 +363,13 @@ int run(const RenderArgs& o) {
       std::fprintf(stderr, "render: %d%% (%ld frames)\n", percent, written);
       last_percent = percent;
     }
+  }
+  if (written == 0) {
+    std::ostringstream out;
+    out << "--from " << o.from_s << " --to " << o.to_s << " --every " << o.every << ": no frame in that window (the "
+        << "trajectory lasts " << trajectory.duration_s() << " s, frames every " << frame_period_s
+        << " s): accepted a window holding at least one frame";
+    throw ConfigError(out.str());
   }
   if (std::fflush(truth_csv) != 0 || std::fflush(frames_csv) != 0)
     throw std::runtime_error("groundtruth.csv: write error");

@@ -9,6 +9,7 @@
 #include <sstream>
 
 #include "hybridnav/app/results.hpp"
+#include "hybridnav/app/run_checks.hpp"
 #include "hybridnav/fusion/evaluation.hpp"
 #include "hybridnav/geometry/rotation.hpp"
 
@@ -149,6 +150,24 @@ double referenceBearing_rad(const fusion::Scenario& s) {
                                                       : s.trajectory.runway.true_bearing_rad;
 }
 
+namespace {
+
+/// The GNSS epochs of all runs without a usable orbit in gnss.ephemeris; nothing for the nominal orbits.
+std::optional<GnssCoverageLoss> coverageLoss(const LoadedScenario& loaded, const std::vector<fusion::RunResult>& runs) {
+  if (loaded.ephemerides.empty()) return std::nullopt;
+  GnssCoverageLoss total;
+  for (std::size_t k = 0; k < runs.size(); ++k) {
+    const GnssCoverageLoss loss = gnssCoverageLoss(loaded, runs[k], loaded.scenario.seed + k);
+    total.epochs += loss.epochs;
+    total.epochs_without_orbit += loss.epochs_without_orbit;
+    if (loss.first_loss_t_s >= 0.0 && (total.first_loss_t_s < 0.0 || loss.first_loss_t_s < total.first_loss_t_s))
+      total.first_loss_t_s = loss.first_loss_t_s;
+  }
+  return total;
+}
+
+}  // namespace
+
 std::string summaryJson(const LoadedScenario& loaded, const fusion::Trajectory& trajectory,
                         const std::vector<fusion::RunResult>& runs, const fusion::SensorSet& sensors, double wall_s) {
   const fusion::Scenario& s = loaded.scenario;
@@ -234,6 +253,10 @@ std::string summaryJson(const LoadedScenario& loaded, const fusion::Trajectory& 
         << "], \"within_3sigma\": " << jsonNumber(point.within_3sigma) << "}";
     }
     j << ",\n    \"recovered\": " << (outage->recovered() ? "true" : "false") << "},\n";
+  }
+  if (const auto loss = coverageLoss(loaded, runs)) {
+    j << "  \"gnss_coverage\": {\"epochs\": " << loss->epochs << ", \"epochs_without_orbit\": " << loss->epochs_without_orbit
+      << ", \"first_loss_t_s\": " << (loss->first_loss_t_s >= 0.0 ? jsonNumber(loss->first_loss_t_s) : "null") << "},\n";
   }
   j << "  \"updates\": {\"accepted\": " << accepted << ", \"rejected_gate\": " << gated << ", \"rejected_invalid\": " << invalid << "},\n";
   j << "  \"wall_s\": " << jsonNumber(wall_s) << "\n}\n";
@@ -507,7 +530,20 @@ std::string reportMarkdown(const LoadedScenario& loaded, const fusion::Trajector
      << ", simulated errors " << (s.sim_errors ? "on" : "off") << ", "
      << (campaign ? "seeds " + std::to_string(s.seed) + " to " + std::to_string(s.seed + runs.size() - 1)
                   : "seed " + std::to_string(s.seed))
-     << "\n- wall time " << formatSignificant(wall_s, 2) << " s\n\n"
+     << "\n- wall time " << formatSignificant(wall_s, 2) << " s\n";
+  if (!runs.empty())
+    md << "- GNSS time at t = 0 (gnss.start + the seed's draw): " << describeGpsTime(runs.front().gnss_start)
+       << (campaign ? " for the first run (every run's: hybridnav.json)" : "") << "\n";
+  if (const auto loss = coverageLoss(loaded, runs)) {
+    md << "- GNSS orbit coverage (" << s.gnss.ephemeris << "): ";
+    if (loss->epochs_without_orbit == 0)
+      md << "a usable orbit at every one of the " << loss->epochs << " GNSS epochs\n";
+    else
+      md << "no usable orbit at " << loss->epochs_without_orbit << " of " << loss->epochs << " GNSS epochs, from t = "
+         << jsonNumber(loss->first_loss_t_s) << " s (the file's orbits end during the run; those epochs had no "
+         << "GNSS measurement)\n";
+  }
+  md << "\n"
      << "95th percentile of the absolute error over the 1 Hz samples of "
      << (campaign ? "every run" : "the run") << " (thesis 6.3), against the required accuracy of thesis Table 4 "
      << "(pass when at most the requirement). Each figure is given to the digit its standard error supports "

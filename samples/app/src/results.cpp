@@ -12,22 +12,52 @@ namespace hybridnav::app {
 namespace fs = std::filesystem;
 using geometry::kRadToDeg;
 
+namespace {
+/// Marker of a DIR.partial folder that hybridnav made: only such a folder is
+/// ever removed (a user's own `victim.partial` is not hybridnav's to delete).
+constexpr const char* kPartialMarker = ".hybridnav-partial";
+/// Longest file name component (NAME_MAX of Linux file systems), less ".partial".
+constexpr std::size_t kMaxOutName = 255 - 8;
+}  // namespace
+
 ResultDir::ResultDir(const std::string& path) {
   if (path.empty()) throw ConfigError("--out: a result folder path is required");
   fs::path p = fs::path(path).lexically_normal();
   if (p.filename().empty()) p = p.parent_path();
   final_ = p.string();
-  if (fs::exists(p) && !(fs::is_directory(p) && (fs::is_empty(p) || fs::exists(p / "hybridnav.json"))))
+  if (p.empty() || p == "." || p == "..")
+    throw ConfigError("--out '" + path + "': accepted a folder name (not '.', '..' or empty)");
+  for (const auto& part : p) {
+    if (part.string().size() > kMaxOutName)
+      throw ConfigError("--out: the name '" + part.string().substr(0, 40) + "...' has " +
+                        std::to_string(part.string().size()) + " characters: accepted at most " +
+                        std::to_string(kMaxOutName) + " per folder name");
+  }
+  std::error_code ec;
+  const auto status = fs::symlink_status(p, ec);
+  if (ec && ec != std::errc::no_such_file_or_directory)
+    throw ConfigError("--out " + final_ + ": cannot be used (" + ec.message() + ")");
+  if (fs::exists(status) && !(fs::is_directory(status) && (fs::is_empty(p, ec) || fs::exists(p / "hybridnav.json", ec))))
     throw ConfigError("--out " + final_ + ": exists and is not a hybridnav result folder; choose another path");
   partial_ = final_ + ".partial";
-  std::error_code ec;
-  fs::remove_all(partial_, ec);
-  if (!fs::create_directories(partial_, ec) && ec)
-    throw ConfigError("--out " + final_ + ": cannot create the folder (" + ec.message() + ")");
+  const fs::path partial(partial_);
+  if (fs::exists(fs::symlink_status(partial, ec))) {
+    if (!fs::is_directory(fs::symlink_status(partial, ec)) || !fs::exists(partial / kPartialMarker, ec))
+      throw ConfigError("--out " + final_ + ": " + partial_ +
+                        " exists and was not made by hybridnav (no " + kPartialMarker +
+                        " in it); move or remove it, or choose another --out");
+    fs::remove_all(partial, ec);
+    if (ec) throw ConfigError("--out " + final_ + ": cannot remove the unfinished " + partial_ + " (" + ec.message() + ")");
+  }
+  if (!fs::create_directories(partial, ec) || ec)
+    throw ConfigError("--out " + final_ + ": cannot create the folder " + partial_ + " (" +
+                      (ec ? ec.message() : std::string("it appeared meanwhile")) + ")");
+  owned_ = true;
+  writeTextFile(file(kPartialMarker), "hybridnav result being written; removed when complete\n");
 }
 
 ResultDir::~ResultDir() {
-  if (!committed_) {
+  if (owned_ && !committed_) {
     std::error_code ec;
     fs::remove_all(partial_, ec);
   }
@@ -36,8 +66,10 @@ ResultDir::~ResultDir() {
 std::string ResultDir::file(const std::string& name) const { return (fs::path(partial_) / name).string(); }
 
 void ResultDir::commit(const std::string& command) {
-  writeTextFile(file("hybridnav.json"), "{\"tool\": \"hybridnav\", \"command\": \"" + jsonEscape(command) + "\"}\n");
+  writeTextFile(file("hybridnav.json"), "{\"tool\": \"hybridnav\", \"command\": \"" + jsonEscape(command) + "\"" +
+                                         extra_json_ + "}\n");
   std::error_code ec;
+  fs::remove(file(kPartialMarker), ec);
   if (fs::exists(final_)) fs::remove_all(final_, ec);
   fs::rename(partial_, final_, ec);
   if (ec) throw std::runtime_error("cannot move " + partial_ + " to " + final_ + ": " + ec.message());
@@ -148,11 +180,13 @@ void writeBaroCsv(const std::string& path, const std::vector<double>& t_s, const
   csv.close();
 }
 
-void writeConfigUsed(const std::string& path, const std::map<std::string, std::string>& used) {
+void writeConfigUsed(const std::string& path, const std::map<std::string, std::string>& used,
+                     const std::string& comment) {
   std::string text =
       "# Every scenario key used by this run with its value, defaults included\n"
       "# (units as in the key names; see assets/scenarios/lfbo_approach.yaml).\n";
   for (const auto& [k, v] : used) text += k + ": " + (v.empty() ? "\"\"" : v) + "\n";
+  text += comment;
   writeTextFile(path, text);
 }
 

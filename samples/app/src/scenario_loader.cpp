@@ -1,13 +1,17 @@
 #include "hybridnav/app/scenario_loader.hpp"
 
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <limits>
 #include <map>
+#include <sstream>
 #include <stdexcept>
 
 #include "hybridnav/fusion/earth.hpp"
+#include "hybridnav/fusion/gnss_files.hpp"
+#include "hybridnav/fusion/simulation.hpp"
 #include "hybridnav/geometry/rotation.hpp"
 
 #ifndef HYBRIDNAV_SOURCE_ASSETS
@@ -21,6 +25,26 @@ using geometry::kDegToRad;
 namespace {
 
 constexpr double kFoot_m = 0.3048;
+/// Seeds go through doubles in places (JSON, YAML echo): at most 2^53.
+constexpr std::int64_t kMaxSeed = 9007199254740992;
+
+/// Rejects a rate that does not divide the IMU rate into whole IMU periods:
+/// the run loop steps at the IMU period, so such a sensor would run at a rate
+/// other than the one asked for (or drift off its own time grid).
+void requireOnImuGrid(Config& c, const std::string& key, double rate_hz, double imu_rate_hz) {
+  const double periods = imu_rate_hz / rate_hz;
+  const double whole = std::round(periods);
+  if (whole >= 1.0 && std::abs(periods - whole) <= 1e-9 * periods) return;
+  std::ostringstream accepted;
+  accepted.precision(10);
+  accepted << "imu.rate_hz / N for a whole N (imu.rate_hz = " << imu_rate_hz << " Hz: for example "
+           << imu_rate_hz / std::max(1.0, std::floor(periods)) << " or " << imu_rate_hz / (std::floor(periods) + 1.0)
+           << " Hz)";
+  std::ostringstream value;
+  value.precision(10);
+  value << rate_hz;
+  c.fail(key, value.str(), accepted.str());
+}
 
 Eigen::Vector3d vec3(const std::vector<double>& v) { return {v[0], v[1], v[2]}; }
 
@@ -41,6 +65,12 @@ void loadTriad(Config& c, const std::string& prefix, fusion::TriadErrorSpec& t, 
   t.misalignment_rad = c.number(prefix + ".misalignment_urad", t.misalignment_rad * 1e6, 0, 1e5, "urad") * 1e-6;
   const std::string rw_key = gyro ? prefix + ".arw_deg_per_rth" : prefix + ".vrw_ug_per_rthz";
   t.random_walk = c.number(rw_key, t.random_walk / rw_unit, 0, big, "") * rw_unit;
+}
+
+std::string absolutePath(const std::string& path) {
+  std::error_code ec;
+  const fs::path absolute = fs::absolute(path, ec);
+  return ec ? path : absolute.lexically_normal().string();
 }
 
 std::string resolve(const std::string& reference, const std::string& relative_to_file) {
@@ -76,11 +106,63 @@ void loadRenderConditions(Config& c, std::uint64_t sim_seed, RenderConditionsSpe
   r.exposure_ev = c.number("render.exposure_ev", r.exposure_ev, -8.0, 8.0, "stops");
   r.blur_sigma_px = c.number("render.blur_sigma_px", r.blur_sigma_px, 0.0, 20.0, "px");
   r.noise_sigma_dn = c.number("render.noise_sigma_dn", r.noise_sigma_dn, 0.0, 100.0, "DN (8-bit)");
-  r.noise_seed =
-      static_cast<std::uint64_t>(c.number("render.noise_seed", static_cast<double>(sim_seed), 0.0, 9.0e15, ""));
+  r.noise_seed = static_cast<std::uint64_t>(c.integer("render.noise_seed", static_cast<std::int64_t>(sim_seed), 0, kMaxSeed));
+}
+
+/// Reads the navigation file of gnss.ephemeris and checks that it gives the
+/// mode's systems usable orbits at every start epoch a seed can draw,
+/// [gnss.start, gnss.start + gnss.start_spread_s]; where the orbits end
+/// during a run, the run counts the epochs without any (run_checks.hpp).
+std::vector<fusion::gnss::KeplerEphemeris> loadCheckedEphemerides(const fusion::GnssScenario& g) {
+  namespace gnss = fusion::gnss;
+  std::vector<gnss::KeplerEphemeris> ephemerides;
+  try {
+    ephemerides = fusion::loadEphemerides(g);
+  } catch (const gnss::NavigationFileError& e) {
+    throw ConfigError(e.what());
+  }
+  const bool galileo = gnss::usesGalileo(g.simulator.mode);
+  const std::string systems = galileo ? "GPS or Galileo" : "GPS";
+  const gnss::UsableSpan span = gnss::usableSpan(ephemerides, galileo, g.start);
+  if (span.empty())
+    throw ConfigError(g.ephemeris + ": no healthy " + systems + " orbit in the file (gnss.mode needs " + systems + ")");
+  if (span.first_s > 0.0 || span.last_s < g.start_spread_s) {
+    std::ostringstream out;
+    out.precision(10);
+    out << g.ephemeris << ": the file's " << systems << " orbits are usable from "
+        << describeGpsTime(g.start.plus(span.first_s)) << " to " << describeGpsTime(g.start.plus(span.last_s))
+        << ", but a run may start anywhere from gnss.start = " << describeGpsTime(g.start)
+        << " to gnss.start + gnss.start_spread_s (" << g.start_spread_s
+        << " s): accepted a gnss.start and a gnss.start_spread_s inside the file's span";
+    throw ConfigError(out.str());
+  }
+  return ephemerides;
 }
 
 }  // namespace
+
+std::string describeGpsTime(const fusion::gnss::GpsTime& t) {
+  // Calendar date of the GPS time scale (no leap seconds), from days since 1980-01-06.
+  const long days = t.week * 7 + static_cast<long>(std::floor(t.sow / 86400.0));
+  const double second_of_day = t.sow - std::floor(t.sow / 86400.0) * 86400.0;
+  // Civil date from days since 1970-01-01 (era-based arithmetic, inverse of days-from-civil).
+  const long z = days + 3657 + 719468;
+  const long era = (z >= 0 ? z : z - 146096) / 146097;
+  const long doe = z - era * 146097;
+  const long yoe = (doe - doe / 1460 + doe / 36524 - doe / 146096) / 365;
+  const long doy = doe - (365 * yoe + yoe / 4 - yoe / 100);
+  const long mp = (5 * doy + 2) / 153;
+  const long day = doy - (153 * mp + 2) / 5 + 1;
+  const long month = mp < 10 ? mp + 3 : mp - 9;
+  const long year = yoe + era * 400 + (month <= 2 ? 1 : 0);
+  const int hour = static_cast<int>(second_of_day / 3600.0);
+  const int minute = static_cast<int>((second_of_day - hour * 3600.0) / 60.0);
+  const double second = second_of_day - hour * 3600.0 - minute * 60.0;
+  char text[128];
+  std::snprintf(text, sizeof text, "GPS week %ld, %.17g s (%04ld-%02ld-%02ld %02d:%02d:%06.3f GPS)", t.week, t.sow, year,
+                month, day, hour, minute, second);
+  return text;
+}
 
 std::string assetsDir() {
   if (const char* env = std::getenv("HYBRIDNAV_ASSETS")) return env;
@@ -138,10 +220,9 @@ geometry::Aerodrome loadAerodrome(const std::string& path) {
   return a;
 }
 
-LoadedScenario loadScenario(const std::string& path, const std::vector<std::string>& overrides) {
-  if (!fs::exists(path)) throw ConfigError(path + ": scenario file not found");
-  Config c = Config::load(path);
-  for (const auto& o : overrides) c.set(o);
+namespace {
+
+LoadedScenario loadFromConfig(Config& c, const std::string& path) {
   LoadedScenario out;
   fusion::Scenario& s = out.scenario;
   s.source_file = path;
@@ -149,7 +230,7 @@ LoadedScenario loadScenario(const std::string& path, const std::vector<std::stri
 
   // Simulation switches.
   s.sim_errors = c.onOff("sim.errors", true);
-  s.seed = static_cast<std::uint64_t>(c.number("sim.seed", 1.0, 0.0, 9.0e15, ""));
+  s.seed = static_cast<std::uint64_t>(c.integer("sim.seed", 1, 0, kMaxSeed));
 
   // IMU.
   const std::string cls = c.choice("imu.class", "A", {"A", "B+", "B-", "C+", "C-"});
@@ -186,10 +267,12 @@ LoadedScenario loadScenario(const std::string& path, const std::vector<std::stri
   g.ephemeris = c.text("gnss.ephemeris", "nominal");
   if (g.ephemeris != "nominal") {
     g.ephemeris = resolve(g.ephemeris, path);
-    if (!fs::exists(g.ephemeris)) c.fail("gnss.ephemeris", "'" + g.ephemeris + "'", "nominal or an existing RINEX 3 / YUMA file");
+    if (!fs::is_regular_file(g.ephemeris))
+      c.fail("gnss.ephemeris", "'" + g.ephemeris + "'" + (fs::is_directory(g.ephemeris) ? " (a directory)" : ""),
+             "nominal or an existing RINEX 3 / 4 navigation or YUMA almanac file");
+    c.echo("gnss.ephemeris", absolutePath(g.ephemeris));
   }
   g.start_spread_s = c.number("gnss.start_spread_s", 86400.0, 0.0, 604800.0, "s");
-  g.yuma_week = static_cast<long>(c.number("gnss.yuma_week", 0.0, 0.0, 1e5, ""));
   // GNSS outage (coasting): none unless gnss.outage_start_s is given.
   if (c.has("gnss.outage_start_s")) {
     g.outage_start_s = c.number("gnss.outage_start_s", 0.0, 0.0, 1e6, "s");
@@ -210,6 +293,10 @@ LoadedScenario loadScenario(const std::string& path, const std::vector<std::stri
       c.fail("gnss.start", "'" + start + "'", std::string("a valid date after 1980-01-06 (") + e.what() + ")");
     }
   }
+  // A YUMA week is modulo 1024: resolved in the 1024-week era nearest the
+  // start epoch unless a reference week is given.
+  g.yuma_week = static_cast<long>(c.maybeInteger("gnss.yuma_week", 0, 9999).value_or(g.start.week));
+  c.echo("gnss.yuma_week", std::to_string(g.yuma_week));
 
   // Filter.
   s.filter_closed_loop = c.onOff("filter.closed_loop", true);
@@ -231,10 +318,31 @@ LoadedScenario loadScenario(const std::string& path, const std::vector<std::stri
   init.velocity_offset_mps = vec3(c.numbers("init.velocity_offset_mps", 3, {0, 0, 0}));
   init.attitude_offset_rad = vec3(c.numbers("init.attitude_offset_deg", 3, {0, 0, 0})) * kDegToRad;
   s.wander_angle_rad = c.number("init.wander_angle_deg", 0.0, -180.0, 180.0, "deg") * kDegToRad;
-  for (const auto& [key, v] : {std::pair{"init.position_sigma_m", init.position_sigma_m},
-                               std::pair{"init.velocity_sigma_mps", init.velocity_sigma_mps},
-                               std::pair{"init.attitude_sigma_deg", init.attitude_sigma_rad}})
-    if ((v.array() < 0.0).any()) c.fail(key, "(negative)", "values >= 0");
+  // Bounds the error-state filter can start from: its attitude errors are
+  // small angles (thesis 5.2), and kilometres of position or 100 m/s of
+  // velocity are already far outside what any alignment leaves.
+  struct Bound {
+    const char* key;
+    Eigen::Vector3d value;
+    double lo, hi, scale;
+    const char* unit;
+  };
+  const Bound bounds[] = {
+      {"init.position_sigma_m", init.position_sigma_m, 0.0, 1e4, 1.0, "m"},
+      {"init.velocity_sigma_mps", init.velocity_sigma_mps, 0.0, 100.0, 1.0, "m/s"},
+      {"init.attitude_sigma_deg", init.attitude_sigma_rad, 0.0, 10.0, geometry::kRadToDeg, "deg"},
+      {"init.position_offset_m", init.position_offset_m, -1e4, 1e4, 1.0, "m"},
+      {"init.velocity_offset_mps", init.velocity_offset_mps, -100.0, 100.0, 1.0, "m/s"},
+      {"init.attitude_offset_deg", init.attitude_offset_rad, -10.0, 10.0, geometry::kRadToDeg, "deg"}};
+  for (const Bound& b : bounds) {
+    const Eigen::Vector3d v = b.value * b.scale;
+    if ((v.array() < b.lo).any() || (v.array() > b.hi).any()) {
+      std::ostringstream value, accepted;
+      value << "[" << v[0] << ", " << v[1] << ", " << v[2] << "]";
+      accepted << "three values in [" << b.lo << ", " << b.hi << "] " << b.unit;
+      c.fail(b.key, value.str(), accepted.str());
+    }
+  }
 
   // Run and output.
   s.run_start_s = c.number("run.start_s", 0.0, 0.0, 1e6, "s");
@@ -249,7 +357,10 @@ LoadedScenario loadScenario(const std::string& path, const std::vector<std::stri
                                    : fusion::Anchor::Runways;
   if (c.has("aerodrome") || t.anchor != fusion::Anchor::Start) {
     const std::string aerodrome_path = resolve(c.text("aerodrome"), path);
-    if (!fs::exists(aerodrome_path)) c.fail("aerodrome", "'" + aerodrome_path + "'", "an existing aerodrome asset file");
+    if (!fs::is_regular_file(aerodrome_path))
+      c.fail("aerodrome", "'" + aerodrome_path + "'" + (fs::is_directory(aerodrome_path) ? " (a directory)" : ""),
+             "an existing aerodrome asset file");
+    c.echo("aerodrome", absolutePath(aerodrome_path));
     out.aerodrome = loadAerodrome(aerodrome_path);
   }
   auto runway = [&](const std::string& key) {
@@ -288,8 +399,10 @@ LoadedScenario loadScenario(const std::string& path, const std::vector<std::stri
   for (std::size_t i = 0; i < n; ++i) {
     const std::string k = "trajectory.segments." + std::to_string(i);
     fusion::SegmentSpec seg;
-    const std::string kind = c.choice(k + ".kind", "level", {"rest", "takeoff_roll", "climb", "level", "turn",
-                                                              "descent", "flare", "touchdown", "rollout"});
+    const std::vector<std::string> kinds{"rest",    "takeoff_roll", "climb",     "level",  "turn",
+                                         "descent", "flare",        "touchdown", "rollout"};
+    if (!c.has(k + ".kind")) c.fail(k + ".kind", "(missing)", "one of rest, takeoff_roll, climb, level, turn, descent, flare, touchdown, rollout (required)");
+    const std::string kind = c.choice(k + ".kind", "", kinds);
     seg.kind = *fusion::parseSegmentKind(kind);
     auto optional = [&](const std::string& key, double scale) -> std::optional<double> {
       const auto value = c.maybeNumber(k + "." + key);
@@ -307,13 +420,39 @@ LoadedScenario loadScenario(const std::string& path, const std::vector<std::stri
   }
   loadRenderConditions(c, s.seed, out.render);
   c.rejectUnknownKeys();
+  requireOnImuGrid(c, "gnss.rate_hz", g.simulator.rate_hz, s.trajectory.imu_rate_hz);
+  requireOnImuGrid(c, "baro.rate_hz", s.baro.rate_hz, s.trajectory.imu_rate_hz);
+  requireOnImuGrid(c, "output.rate_hz", s.output_rate_hz, s.trajectory.imu_rate_hz);
   try {
     s.validate();
   } catch (const std::invalid_argument& e) {
     throw ConfigError(path + ": " + e.what());
   }
+  if (g.ephemeris != "nominal") out.ephemerides = loadCheckedEphemerides(g);
   out.used = c.used();
   return out;
+}
+
+}  // namespace
+
+LoadedScenario loadScenario(const std::string& path, const std::vector<std::string>& overrides) {
+  requireFile(path, "scenario file");
+  Config c = Config::load(path);
+  for (const auto& o : overrides) c.set(o);
+  return loadFromConfig(c, path);
+}
+
+LoadedScenario loadUsedScenario(const std::string& config_used_path, std::optional<std::uint64_t> seed) {
+  requireFile(config_used_path, "config_used.yaml file");
+  Config c = Config::loadFlat(config_used_path);
+  if (seed) {
+    // The image-noise seed follows the run seed unless it was set apart from it.
+    const bool follows = c.has("render.noise_seed") && c.has("sim.seed") &&
+                         c.text("render.noise_seed", "") == c.text("sim.seed", "");
+    c.set("sim.seed=" + std::to_string(*seed));
+    if (follows) c.set("render.noise_seed=" + std::to_string(*seed));
+  }
+  return loadFromConfig(c, config_used_path);
 }
 
 }  // namespace hybridnav::app

@@ -34,6 +34,8 @@ namespace hybridnav::geometry {
 /// applied in normalised coordinates before the focal lengths (Brown-Conrady
 /// radial terms, as OpenCV's k1, k2).
 struct CameraIntrinsics {
+  /// Largest image side, px (as vision::kMaxImageSide_px for image files).
+  static constexpr int kMaxSide_px = 8192;
   int width = 1280;    ///< pixels
   int height = 1024;   ///< pixels
   double fx = 1545.0;  ///< focal length along u, pixels
@@ -55,8 +57,10 @@ struct CameraIntrinsics {
       throw std::invalid_argument("camera intrinsics: " + field + " = " + std::to_string(value) +
                                   " is invalid (accepted: " + accepted + ")");
     };
-    if (width < 16 || width > 16384) fail("width", width, "integer in [16, 16384] px");
-    if (height < 16 || height > 16384) fail("height", height, "integer in [16, 16384] px");
+    // 8192 px at most: a frame then takes 200 MB and its working images in the
+    // renderer and the detector a few GB.
+    if (width < 16 || width > kMaxSide_px) fail("width", width, "integer in [16, 8192] px");
+    if (height < 16 || height > kMaxSide_px) fail("height", height, "integer in [16, 8192] px");
     // Focal lengths: between a 170 deg and a 0.01 deg field of view.
     const double f_min = 0.5 * std::max(width, height) / std::tan(85.0 * kDegToRad);
     char focal_range[64];

@@ -23,6 +23,13 @@ class RenderError : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
+/// A rendering option the OpenGL implementation cannot honour (more
+/// multisamples than it offers): the caller's choice, not a failure.
+class RenderOptionError : public RenderError {
+ public:
+  using RenderError::RenderError;
+};
+
 enum class Backend { OSMesa, Egl };
 
 /// Parses "osmesa" or "egl"; std::nullopt otherwise.

@@ -39,6 +39,7 @@
 #include <functional>
 #include <limits>
 #include <opencv2/core/mat.hpp>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -107,9 +108,24 @@ struct RunOptions {
   std::function<void(double)> progress;
 };
 
-/// Reads an image (8-bit BGR). Throws std::runtime_error naming the file when
-/// it is missing or not a readable image.
+/// A missing, incomplete, oversized or unreadable image file: the file's fault.
+class ImageFileError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+/// Largest image side accepted, px: the size is read from the file's header
+/// and refused before any pixel is decoded (8192 x 8192 x 3 bytes is 200 MB;
+/// the detector's working images take about ten times that).
+inline constexpr int kMaxImageSide_px = 8192;
+
+/// Reads an image (8-bit BGR). Throws ImageFileError naming the file when
+/// it is missing or not a complete PNG or JPEG image within kMaxImageSide_px.
 cv::Mat readImage(const std::string& path);
+/// The same from the bytes of a PNG or JPEG file; `name` is used in messages.
+/// A file whose data end early (a truncated download) is refused, not
+/// decoded into a partly grey image.
+cv::Mat decodeImage(const std::vector<unsigned char>& bytes, const std::string& name);
 
 /// Runs each detector over every frame. Each image is decoded once and handed
 /// to all detectors; in cold mode worker threads take frames in turn. Returns

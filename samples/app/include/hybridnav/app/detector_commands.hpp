@@ -7,6 +7,8 @@
 #include <string>
 #include <vector>
 
+#include "hybridnav/vision/detector.hpp"
+
 namespace hybridnav::vision {
 struct EvaluationSummary;
 }
@@ -22,6 +24,13 @@ struct TuneScore {
   double score = 0.0;
 };
 TuneScore tuneScore(const vision::EvaluationSummary& summary);
+
+/// Predicted corners of `detect --prior F` (YAML or JSON
+/// `{corners: [{corner, u_px, v_px, sigma_px | cov_px2}, ...]}`); ConfigError
+/// naming the file, line and key otherwise.
+std::vector<vision::CornerPrior> loadCornerPriors(const std::string& path);
+/// The same from text; `name` is used in messages.
+std::vector<vision::CornerPrior> parseCornerPriors(const std::string& yaml, const std::string& name);
 
 int evalDetectorCommand(const std::vector<std::string>& args);
 int tuneCommand(const std::vector<std::string>& args);

@@ -17,7 +17,9 @@ namespace hybridnav::app {
 class ResultDir {
  public:
   /// Refuses (ConfigError) if `path` exists and is not an earlier hybridnav
-  /// result folder (one holding `hybridnav.json`).
+  /// result folder (one holding `hybridnav.json`), if `path`.partial exists
+  /// and is not an unfinished hybridnav folder (one holding
+  /// `.hybridnav-partial`), or if a folder name is longer than 247 characters.
   explicit ResultDir(const std::string& path);
   ~ResultDir();
   ResultDir(const ResultDir&) = delete;
@@ -27,10 +29,14 @@ class ResultDir {
   /// Writes the marker, replaces any earlier result and renames into place.
   void commit(const std::string& command);
   const std::string& finalPath() const { return final_; }
+  /// Members added to hybridnav.json after "command" (`, "key": value` text).
+  void addJson(const std::string& members) { extra_json_ += members; }
 
  private:
   std::string final_;
   std::string partial_;
+  std::string extra_json_;
+  bool owned_ = false;
   bool committed_ = false;
 };
 
@@ -62,7 +68,9 @@ void writeImuCsv(const std::string& path, const std::vector<fusion::ImuIncrement
 /// week (DESIGN.md), with the week in gps_week; errors are the simulated truth.
 void writeGnssCsv(const std::string& path, const std::vector<fusion::gnss::GnssEpoch>& epochs);
 void writeBaroCsv(const std::string& path, const std::vector<double>& t_s, const std::vector<double>& h_m);
-void writeConfigUsed(const std::string& path, const std::map<std::string, std::string>& used);
+/// config_used.yaml: every key used, one `dotted.key: value` a line, then `comment` (# lines).
+void writeConfigUsed(const std::string& path, const std::map<std::string, std::string>& used,
+                     const std::string& comment = "");
 void writeTextFile(const std::string& path, const std::string& text);
 
 /// JSON string escaping.

@@ -6,10 +6,12 @@
 #include <array>
 #include <cstdint>
 #include <limits>
+#include <optional>
 #include <string>
 #include <vector>
 
 #include "hybridnav/app/config.hpp"
+#include "hybridnav/fusion/gnss_ephemeris.hpp"
 #include "hybridnav/fusion/scenario.hpp"
 #include "hybridnav/geometry/runway.hpp"
 
@@ -41,10 +43,22 @@ struct LoadedScenario {
   geometry::Aerodrome aerodrome;
   /// Every key used with its value (defaults included), for config_used.yaml.
   std::map<std::string, std::string> used;
+  /// The orbits of gnss.ephemeris when it names a file (read and checked at
+  /// load: every field in range, usable over every start epoch the seeds can
+  /// draw); empty for the nominal constellations.
+  std::vector<fusion::gnss::KeplerEphemeris> ephemerides;
 };
+
+/// "GPS week W, S s (YYYY-MM-DD hh:mm:ss GPS)" at full precision.
+std::string describeGpsTime(const fusion::gnss::GpsTime& t);
 
 /// Loads `path`, applies `overrides` ("KEY=VALUE"), validates, and rejects
 /// unknown keys. Throws ConfigError with a one-line message.
 LoadedScenario loadScenario(const std::string& path, const std::vector<std::string>& overrides);
+/// The same from a result folder's config_used.yaml (every key the run used,
+/// numbers written to read back bit-identical, file paths absolute), with
+/// another run seed if `seed` is given (render.noise_seed follows it when it
+/// was the run seed).
+LoadedScenario loadUsedScenario(const std::string& config_used_path, std::optional<std::uint64_t> seed);
 
 }  // namespace hybridnav::app
