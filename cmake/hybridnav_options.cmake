@@ -21,6 +21,15 @@ if(HYBRIDNAV_SANITIZE)
   target_link_options(hybridnav_sanitizers INTERFACE -fsanitize=address,undefined)
 endif()
 
+if(HYBRIDNAV_FUZZ)
+  # libFuzzer's coverage instrumentation on every hybridnav target (the fuzz
+  # executables add -fsanitize=fuzzer for libFuzzer's main), with the
+  # sanitizers that turn a memory or arithmetic error into a finding.
+  target_compile_options(hybridnav_sanitizers INTERFACE
+    -fsanitize=fuzzer-no-link,address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined -g)
+  target_link_options(hybridnav_sanitizers INTERFACE -fsanitize=address,undefined)
+endif()
+
 # Common settings for every project target.
 function(hybridnav_target_defaults target)
   target_compile_features(${target} PUBLIC cxx_std_20)

@@ -9,7 +9,8 @@ packages=(build-essential cmake ccache pkg-config
           libeigen3-dev libgeographiclib-dev libyaml-cpp-dev
           catch2 libbenchmark-dev
           libopencv-dev libvtk9-dev libosmesa6-dev libegl-dev libgl-dev libegl-mesa0 libgl1-mesa-dri
-          python3 gdal-bin)
+          python3 gdal-bin
+          clang libclang-rt-14-dev)  # libFuzzer and the clang sanitizer runtimes (scripts/fuzz.sh)
 missing=()
 for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
