@@ -64,13 +64,17 @@ TEST_CASE("options: unknown, missing, empty and out-of-range values are exit cod
   requireBadInput(runProgram({"run", "--out", "o", "--seed", "1.5"}, dir), {"--seed"});
   requireBadInput(runProgram({"render", "--out", "o", "--from", "300", "--to", "200"}, dir), {"--from", "--to"});
   requireBadInput(runProgram({"render", "--out", "o", "--msaa", "2.5"}, dir), {"--msaa", "integer"});
+  // Inside the accepted 0 to 16, but more than llvmpipe (Mesa's software rasteriser) offers: 4.
+  requireBadInput(runProgram({"render", "--quiet", "--out", "o", "--msaa", "8", "--to", "0"}, dir),
+                  {"--msaa 8", "more than this OpenGL implementation offers"});
   requireBadInput(runProgram({"detect"}, dir), {"--image"});
-  CHECK(runProgram({"frobnicate"}, dir).exit_code == 2);
+  requireBadInput(runProgram({"frobnicate"}, dir), {"unknown command 'frobnicate'", "accepted: simulate"});
   // --help states the rule, for the program and every command.
   const ProgramResult help = runProgram({"--help"}, dir);
   CHECK(help.exit_code == 0);
   CHECK_THAT(help.out, Catch::Contains("2 bad input of any kind"));
-  CHECK_THAT(runProgram({"run", "--help"}, dir).out, Catch::Contains("Exit code: 0 done; 2 bad input"));
+  for (const char* command : {"simulate", "run", "montecarlo", "render", "detect", "eval-detector", "tune"})
+    CHECK_THAT(runProgram({command, "--help"}, dir).out, Catch::Contains("Exit code: 0 done; 2 bad input"));
   CHECK_FALSE(fs::exists(dir / "o"));
 }
 

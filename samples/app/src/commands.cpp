@@ -54,9 +54,7 @@ const char* kCommonHelp =
     "                    --set sim.errors=off, --set trajectory.segments.2.bank_deg=20)\n"
     "  --out DIR         result folder (required); written as DIR.partial, renamed when complete\n"
     "  --quiet           no progress on stderr\n"
-    "  --help            this text\n"
-    "Exit code: 0 done; 2 bad input (option, key, value, file), with one line naming it and what is\n"
-    "accepted, and no result folder; 1 internal failure (e.g. a non-finite filter output).\n";
+    "  --help            this text\n";
 
 const char* kReplayHelp =
     "  --replay DIR      repeat the run of result folder DIR exactly: its config_used.yaml (every key,\n"
@@ -279,7 +277,9 @@ std::string programUsage() {
          "folder written or replaced; 1 an internal failure (a bug: please report it).\n";
 }
 
-int runCommand(const std::string& command, const std::vector<std::string>& args) {
+namespace {
+
+int dispatch(const std::string& command, const std::vector<std::string>& args) {
   try {
     if (command == "simulate") return simulateRunOrMonteCarlo(args, Mode::Simulate);
     if (command == "run") return simulateRunOrMonteCarlo(args, Mode::Run);
@@ -289,13 +289,31 @@ int runCommand(const std::string& command, const std::vector<std::string>& args)
     if (command == "eval-detector") return evalDetectorCommand(args);
     if (command == "tune") return tuneCommand(args);
     if (command == "export") return exportCommand(args);
-    std::cerr << "hybridnav: unknown command '" << command << "'\n" << programUsage();
+    std::cerr << "hybridnav: unknown command '" << command
+              << "' (accepted: simulate, run, montecarlo, render, detect, eval-detector, tune, export; see hybridnav "
+                 "--help)\n";
     return 2;
   } catch (const std::exception& e) {
     if (!isInputError(e)) throw;  // an internal failure: main() reports it, exit code 1
     std::cerr << "hybridnav " << command << ": error: " << e.what() << "\n";
     return 2;
   }
+}
+
+}  // namespace
+
+int runCommand(const std::string& command, const std::vector<std::string>& args) {
+  // Every command's --help ends with the exit-code rule.
+  const bool help = std::find(args.begin(), args.end(), "--help") != args.end() ||
+                    std::find(args.begin(), args.end(), "-h") != args.end();
+  if (help) {
+    const int code = dispatch(command, args);
+    if (code == 0)
+      std::cout << "Exit code: 0 done; 2 bad input (option, key, value or file), with one line on stderr naming\n"
+                   "it and what is accepted, and no result folder written or replaced; 1 internal failure.\n";
+    return code;
+  }
+  return dispatch(command, args);
 }
 
 }  // namespace hybridnav::app

@@ -27,7 +27,8 @@ namespace {
 
 std::string detectHelp() {
   return "usage: hybridnav detect --image F [--camera F] [--prior F] [--params F]\n"
-         "Detects the landing runway's threshold corners in one image (PNG, JPEG, ...) and prints on stdout\n"
+         "Detects the landing runway's threshold corners in one complete PNG or JPEG image of at most\n"
+         "8192 x 8192 px and prints on stdout\n"
          "  {\"corners\": [{\"corner\": \"near_left\", \"u_px\": 0, \"v_px\": 0, \"cov_px2\": [[0,0],[0,0]],\n"
          "                \"confidence\": 0}], \"time_ms\": 0}\n"
          "(an empty list when nothing is found); u right, v down, the centre of the top-left pixel is (0, 0).\n"

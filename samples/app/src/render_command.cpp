@@ -67,7 +67,7 @@ std::string renderHelp() {
          "                     runway, ground-truth corners circled in red\n"
          "  camera_used.yaml, config_used.yaml\n"
          "  --scenario F      scenario YAML (default: assets/scenarios/lfbo_approach.yaml)\n"
-         "  --camera F        camera asset (default: assets/cameras/cockpit.yaml)\n"
+         "  --camera F        camera asset (default: assets/cameras/cockpit.yaml; at most 8192 px a side)\n"
          "  --every N         keep one video frame in N (default 1)\n"
          "  --rate HZ         video frame rate (default 10)\n"
          "  --from S, --to S  only frames with t in [S, T] seconds since scenario start\n"
