@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
-# Builds with warnings as errors and runs the whole test suite, then the
-# fusion tests again under AddressSanitizer and UndefinedBehaviorSanitizer.
+# Builds with warnings as errors and runs the whole test suite, then every
+# area's tests again under AddressSanitizer and UndefinedBehaviorSanitizer,
+# and a bounded run of each fuzz target (scripts/fuzz.sh).
 # Assumes scripts/setup.sh has installed the packages.
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -10,12 +11,21 @@ cmake -S . -B build -DCMAKE_BUILD_TYPE=Release -DHYBRIDNAV_WERROR=ON >/dev/null
 cmake --build build -j"$jobs"
 ctest --test-dir build --output-on-failure -j"$jobs"
 
-# Sanitizers: fusion tests only (the long statistical tests are excluded by label).
+# ---- hardening: sanitizers on every area, bounded fuzzing -------------------
+# Every area's tests (fusion, vision, render, app; the long statistical ones
+# excluded by label) again under AddressSanitizer and UndefinedBehaviorSanitizer,
+# the renderer on OSMesa and EGL (llvmpipe) included; scripts/lsan.supp holds
+# the leak suppressions for Mesa's and LLVM's process-lifetime allocations.
+# Then each libFuzzer target for FUZZ_SECONDS (default 30) from its seed corpus.
 cmake -S . -B build-asan -DCMAKE_BUILD_TYPE=RelWithDebInfo -DHYBRIDNAV_WERROR=ON -DHYBRIDNAV_SANITIZE=ON \
-  -DHYBRIDNAV_BUILD_BENCHMARKS=OFF -DHYBRIDNAV_BUILD_PROGRAM=OFF -DHYBRIDNAV_BUILD_RENDER=OFF >/dev/null
-cmake --build build-asan -j"$jobs" --target hybridnav_fusion_tests
-ASAN_OPTIONS=detect_leaks=1 UBSAN_OPTIONS=print_stacktrace=1 \
-  ctest --test-dir build-asan --output-on-failure -j"$jobs" -L fusion -LE long
+  -DHYBRIDNAV_BUILD_BENCHMARKS=OFF >/dev/null
+cmake --build build-asan -j"$jobs" --target hybridnav_fusion_tests hybridnav_vision_tests hybridnav_render_tests \
+  hybridnav_app_tests hybridnav
+ASAN_OPTIONS=detect_leaks=1 LSAN_OPTIONS=suppressions="$PWD/scripts/lsan.supp":print_suppressions=0 \
+  UBSAN_OPTIONS=print_stacktrace=1 \
+  ctest --test-dir build-asan --output-on-failure -j"$jobs" -L '^(fusion|vision|render|app)$'
+bash scripts/fuzz.sh "${FUZZ_SECONDS:-30}"
+# ---- end of hardening block ---------------------------------------------------
 
 # --- Installed tree and the example consumer (samples/consumer) ------------
 # cmake --install puts the program, the assets, the libraries, their headers

@@ -57,10 +57,8 @@ TEST_CASE("run puts its figures in plots/ and report.md shows them", "[app][comm
   REQUIRE(app::runCommand("run", {"--out", out.string(), "--quiet", "--set", "run.duration_s=20"}) == 0);
   const std::string report = readAll(out / "report.md");
   REQUIRE(report.find("## Figures") != std::string::npos);
-  if (report.find("this build has no renderer") != std::string::npos) {
-    WARN("no renderer in this build: figures skipped");
-    return;
-  }
+  // The figures need the renderer (VTK, OSMesa): a build without it fails here.
+  REQUIRE(report.find("this build has no renderer") == std::string::npos);
   for (const char* name : {"north", "east", "altitude", "vn", "ve", "vd", "heading"}) {
     const std::string file = std::string("plots/error_") + name + ".png";
     CHECK(fs::exists(out / file));

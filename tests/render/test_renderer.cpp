@@ -196,11 +196,12 @@ TEST_CASE("rendered target corners match the projected ground truth within 0.3 p
 }
 
 TEST_CASE("OSMesa and EGL frames agree", "[render][egl]") {
+  // EGL (libegl-mesa0, installed by scripts/setup.sh) must be there: a
+  // missing backend fails the test rather than skipping the comparison.
   std::string reason;
-  if (!render::OffscreenContext::available(render::Backend::Egl, &reason)) {
-    WARN("EGL unavailable, comparison skipped: " << reason);
-    return;
-  }
+  const bool egl_available = render::OffscreenContext::available(render::Backend::Egl, &reason);
+  INFO("EGL: " << reason);
+  REQUIRE(egl_available);
   const PoseCase& c = kCases[1];
   render::AirportSpec spec;
   spec.runways.push_back(render::RunwaySpec{.designator = "36",
@@ -263,11 +264,14 @@ TEST_CASE("a context that cannot be made is a one-line error", "[render]") {
   const std::string osmesa = "MESA_GL_VERSION_OVERRIDE=3.0 HYBRIDNAV_EXPECT_FAILURE=osmesa '" + self +
                              "' '[.context-failure]' > /dev/null 2>&1";
   CHECK(std::system(osmesa.c_str()) == 0);
-  if (render::OffscreenContext::available(render::Backend::Egl)) {
-    const std::string egl =
-        "GALLIUM_DRIVER=none HYBRIDNAV_EXPECT_FAILURE=egl '" + self + "' '[.context-failure]' > /dev/null 2>&1";
-    CHECK(std::system(egl.c_str()) == 0);
-  }
+  REQUIRE(render::OffscreenContext::available(render::Backend::Egl));
+  // Under LeakSanitizer: Mesa's EGL leaks on this failure path, and as its
+  // frames have no frame pointers the leak cannot be matched to libEGL_mesa
+  // by scripts/lsan.supp; leak checking is off in this child only.
+  const std::string egl = "ASAN_OPTIONS=\"${ASAN_OPTIONS:-}:detect_leaks=0\" GALLIUM_DRIVER=none "
+                          "HYBRIDNAV_EXPECT_FAILURE=egl '" +
+                          self + "' '[.context-failure]' > /dev/null 2>&1";
+  CHECK(std::system(egl.c_str()) == 0);
 }
 
 TEST_CASE("child: no usable OpenGL gives a one-line RenderError", "[.context-failure]") {
