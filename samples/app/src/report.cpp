@@ -532,8 +532,8 @@ std::string reportMarkdown(const LoadedScenario& loaded, const fusion::Trajector
                   : "seed " + std::to_string(s.seed))
      << "\n- wall time " << formatSignificant(wall_s, 2) << " s\n";
   if (!runs.empty())
-    md << "- GNSS time at t = 0 (gnss.start + the seed's draw): " << describeGpsTime(runs.front().gnss_start)
-       << (campaign ? " for the first run (every run's: hybridnav.json)" : "") << "\n";
+    md << "- GNSS time at t = 0 (gnss.start + the seed's draw): " << describeGpsTime(runs.front().gnss_start, false)
+       << (campaign ? " for the first run" : "") << " (to the digit: hybridnav.json, config_used.yaml)" << "\n";
   if (const auto loss = coverageLoss(loaded, runs)) {
     md << "- GNSS orbit coverage (" << s.gnss.ephemeris << "): ";
     if (loss->epochs_without_orbit == 0)

@@ -141,7 +141,7 @@ std::vector<fusion::gnss::KeplerEphemeris> loadCheckedEphemerides(const fusion::
 
 }  // namespace
 
-std::string describeGpsTime(const fusion::gnss::GpsTime& t) {
+std::string describeGpsTime(const fusion::gnss::GpsTime& t, bool exact) {
   // Calendar date of the GPS time scale (no leap seconds), from days since 1980-01-06.
   const long days = t.week * 7 + static_cast<long>(std::floor(t.sow / 86400.0));
   const double second_of_day = t.sow - std::floor(t.sow / 86400.0) * 86400.0;
@@ -159,8 +159,9 @@ std::string describeGpsTime(const fusion::gnss::GpsTime& t) {
   const int minute = static_cast<int>((second_of_day - hour * 3600.0) / 60.0);
   const double second = second_of_day - hour * 3600.0 - minute * 60.0;
   char text[128];
-  std::snprintf(text, sizeof text, "GPS week %ld, %.17g s (%04ld-%02ld-%02ld %02d:%02d:%06.3f GPS)", t.week, t.sow, year,
-                month, day, hour, minute, second);
+  std::snprintf(text, sizeof text, exact ? "GPS week %ld, %.17g s (%04ld-%02ld-%02ld %02d:%02d:%06.3f GPS)"
+                                        : "GPS week %ld, %.3f s (%04ld-%02ld-%02ld %02d:%02d:%06.3f GPS)",
+                t.week, t.sow, year, month, day, hour, minute, second);
   return text;
 }
 

@@ -49,8 +49,9 @@ struct LoadedScenario {
   std::vector<fusion::gnss::KeplerEphemeris> ephemerides;
 };
 
-/// "GPS week W, S s (YYYY-MM-DD hh:mm:ss GPS)" at full precision.
-std::string describeGpsTime(const fusion::gnss::GpsTime& t);
+/// "GPS week W, S s (YYYY-MM-DD hh:mm:ss.sss GPS)", S at full precision
+/// (17 digits) when `exact`, to the millisecond otherwise.
+std::string describeGpsTime(const fusion::gnss::GpsTime& t, bool exact = true);
 
 /// Loads `path`, applies `overrides` ("KEY=VALUE"), validates, and rejects
 /// unknown keys. Throws ConfigError with a one-line message.
