@@ -22,5 +22,7 @@ if [ ${#missing[@]} -gt 0 ]; then
   apt-get install -y -qq "${missing[@]}" >/dev/null
 fi
 
-cmake -S . -B build -DCMAKE_BUILD_TYPE=Release "$@" >/dev/null
+# The same configuration as scripts/test.sh (warnings as errors), so that the
+# tests do not rebuild the tree; pass -DHYBRIDNAV_WERROR=OFF to build anyway.
+cmake -S . -B build -DCMAKE_BUILD_TYPE=Release -DHYBRIDNAV_WERROR=ON "$@" >/dev/null
 cmake --build build -j"$(nproc)"

@@ -12,18 +12,20 @@ cmake --build build -j"$jobs"
 ctest --test-dir build --output-on-failure -j"$jobs"
 
 # ---- hardening: sanitizers on every area, bounded fuzzing -------------------
-# Every area's tests (fusion, vision, render, app; the long statistical ones
+# Every area's tests (fusion, vision, render, app, pipeline; the long statistical ones
 # excluded by label) again under AddressSanitizer and UndefinedBehaviorSanitizer,
 # the renderer on OSMesa and EGL (llvmpipe) included; scripts/lsan.supp holds
 # the leak suppressions for Mesa's and LLVM's process-lifetime allocations.
 # Then each libFuzzer target for FUZZ_SECONDS (default 30) from its seed corpus.
-cmake -S . -B build-asan -DCMAKE_BUILD_TYPE=RelWithDebInfo -DHYBRIDNAV_WERROR=ON -DHYBRIDNAV_SANITIZE=ON \
-  -DHYBRIDNAV_BUILD_BENCHMARKS=OFF >/dev/null
+# -O1 -g1 (line tables only): the sanitizers' reports keep their file and
+# line, and the build, CI's longest step, is shorter than at -O2 -g.
+cmake -S . -B build-asan -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -g1" \
+  -DHYBRIDNAV_WERROR=ON -DHYBRIDNAV_SANITIZE=ON -DHYBRIDNAV_BUILD_BENCHMARKS=OFF >/dev/null
 cmake --build build-asan -j"$jobs" --target hybridnav_fusion_tests hybridnav_vision_tests hybridnav_render_tests \
-  hybridnav_app_tests hybridnav
+  hybridnav_app_tests hybridnav_pipeline_tests hybridnav
 ASAN_OPTIONS=detect_leaks=1 LSAN_OPTIONS=suppressions="$PWD/scripts/lsan.supp":print_suppressions=0 \
   UBSAN_OPTIONS=print_stacktrace=1 \
-  ctest --test-dir build-asan --output-on-failure -j"$jobs" -L '^(fusion|vision|render|app)$'
+  ctest --test-dir build-asan --output-on-failure -j"$jobs" -L '^(fusion|vision|render|app|pipeline)$'
 bash scripts/fuzz.sh "${FUZZ_SECONDS:-30}"
 # ---- end of hardening block ---------------------------------------------------
 
