@@ -68,3 +68,34 @@ trajectory:
     - {kind: touchdown, duration_s: 1, path_deg: 0, transition_s: 1}
     # Main gear on the runway: derotation, braking and reversers.
     - {kind: rollout, duration_s: 40, aoa_deg: 0, transition_s: 5, speed_mps: 16}
+
+# Wheel speed sensors (thesis 3.5.2, 6.2.1.3, appendix B): longitudinal ground
+# speed of each main-gear wheel, on the runway above the dead zone.
+wss:
+  errors: on
+  count: 16
+  rate_hz: 10
+  radius_m: 0.585                  # nominal rolling radius
+  radius_bias_sigma_pct: 0.3       # per wheel and run (tyre pressure, wear)
+  scale_factor_sigma_pct: 0.1      # per wheel and run
+  radius_growth_ppm_per_mps: 20    # Delta R / R = k v (B.1.3)
+  noise_sigma_mps: 0.05
+  dead_zone_mps: 7                 # no output below (B.2)
+
+# The camera's angles of the landing runway's threshold corners (thesis
+# 4.1.8): simulated from the geometry (--video geometry) or measured by the
+# detector in rendered frames (--video images).
+video:
+  camera: ../cameras/cockpit.yaml
+  rate_hz: 10
+  noise_px: 3              # --video geometry only (thesis 4.1.8.4); images carry the detector's covariance
+  landmarks: corners       # far (the thesis' far-end corners), corners, all
+  model: pinhole           # or thesis (5.5.1.3)
+  max_range_m: 10000
+  latency_s: 0
+  timestamp: capture       # or arrival (treated as current)
+
+# The rendered frames (--video images, `render`).
+render:
+  msaa: 4                  # samples per pixel: a camera integrates over its pixels
+  visibility: clear        # cat1, cat2, cat3 or a runway visual range in m
