@@ -6,7 +6,7 @@
 # that tuning never saw, evaluates every sequence with them in cold and
 # tracking mode, and writes one markdown table of the figures.
 #
-#   scripts/detector_campaign.sh [-o DIR] [-b HYBRIDNAV] [-r RATE] [-e EVERY] [-m MSAA] [-a]
+#   scripts/detector_campaign.sh [-o DIR] [-b HYBRIDNAV] [-r RATE] [-e EVERY] [-m MSAA] [-a] [-w]
 #
 # Defaults: DIR = results/detector, HYBRIDNAV = build/bin/hybridnav, RATE = 2
 # frames per second (sequences are rendered once and reused, and so is the tuning
@@ -17,7 +17,9 @@
 # reads the far end's and the edges' pixel areas (far_end_by_grey and
 # area_edges 1); -m 0: point-sampled frames (1, and both 0, the built-in
 # defaults). -a only assembles DIR/report.md from what is in
-# DIR. The fog sequences start at t = 220 s (8.5 km from the threshold), since
+# DIR. -w writes the tuned parameters of 4x MSAA frames to the shipped
+# assets/detector/msaa4.yaml (what detect, eval-detector and run --video images
+# use by default). The fog sequences start at t = 220 s (8.5 km from the threshold), since
 # fog hides the runway beyond. About 17 min on 2 cores (12 with the frames rendered).
 # Needs bash and python3 (standard library only).
 set -euo pipefail
@@ -29,8 +31,9 @@ rate=2
 every=1
 msaa=4
 assemble_only=0
-usage() { sed -n '2,21p' "$0" | sed 's/^# \{0,1\}//'; }
-while getopts "o:b:r:e:m:ah" opt; do
+write_asset=0
+usage() { sed -n '2,24p' "$0" | sed 's/^# \{0,1\}//'; }
+while getopts "o:b:r:e:m:awh" opt; do
   case "$opt" in
     o) out="$OPTARG" ;;
     b) bin="$OPTARG" ;;
@@ -38,6 +41,7 @@ while getopts "o:b:r:e:m:ah" opt; do
     e) every="$OPTARG" ;;
     m) msaa="$OPTARG" ;;
     a) assemble_only=1 ;;
+    w) write_asset=1 ;;
     h) usage; exit 0 ;;
     *) usage >&2; exit 2 ;;
   esac
@@ -73,6 +77,15 @@ if m > 1: print('far_end_by_grey: 1'); print('area_edges: 1')" "$msaa")
   [ "$out/tune/best_params.yaml" -nt "$bin" ] ||
     "$bin" tune --frames "$out/frames_14L_clear" --every "$every" --score-frames "$out/frames_14R_clear" \
       --params "$out/base_params.yaml" --grid "$root/assets/detector/tune_grid.yaml" --out "$out/tune" --quiet
+  if [ "$write_asset" = 1 ]; then
+    [ "$msaa" = 4 ] || { echo "detector_campaign.sh: -w writes the 4x MSAA parameters: needs -m 4" >&2; exit 2; }
+    { echo "# Runway detector parameters for the renderer's default frames (4 samples per pixel,"
+      echo "# render.msaa 4), written by scripts/detector_campaign.sh -w: what \`hybridnav tune\` chose"
+      echo "# on the 14L approach, with the base parameters for anti-aliased frames; 14R, which they"
+      echo "# are scored on, was never used to choose them (docs/detector.md)."
+      grep -v '^#' "$out/tune/best_params.yaml"; } > "$root/assets/detector/msaa4.yaml"
+    echo "wrote $root/assets/detector/msaa4.yaml" >&2
+  fi
   for s in 14R_clear 14R_cat1 14R_cat2 14R_cat3 14L_clear; do
     for mode in cold track; do
       "$bin" eval-detector --frames "$out/frames_$s" --params "$out/tune/best_params.yaml" --mode "$mode" \

@@ -4,7 +4,9 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <map>
 #include <sstream>
+#include <string>
 
 #include "hybridnav/fusion/montecarlo.hpp"
 #include "hybridnav/geometry/rotation.hpp"
@@ -43,6 +45,75 @@ double component(const fusion::NavSigma& s, int index) {
   return index < 3 ? s.position_n_m[index] : index < 6 ? s.velocity_n_mps[index - 3] : s.euler_rad[index - 6];
 }
 
+/// The video log of a run (video.csv) as columns by name; empty without one.
+std::map<std::string, std::vector<std::string>> videoColumns(const fusion::RunResult& run) {
+  std::map<std::string, std::vector<std::string>> columns;
+  const auto source = run.source_outputs.find("video");
+  if (source == run.source_outputs.end()) return columns;
+  const auto file = source->second.files.find("video.csv");
+  if (file == source->second.files.end()) return columns;
+  std::istringstream in(file->second);
+  std::string line;
+  std::vector<std::string> names;
+  while (std::getline(in, line)) {
+    std::vector<std::string> fields;
+    std::istringstream l(line);
+    std::string f;
+    while (std::getline(l, f, ',')) fields.push_back(f);
+    if (names.empty()) {
+      names = fields;
+      continue;
+    }
+    for (std::size_t i = 0; i < names.size() && i < fields.size(); ++i) columns[names[i]].push_back(fields[i]);
+  }
+  return columns;
+}
+
+double number(const std::string& text) {
+  try {
+    return std::stod(text);
+  } catch (const std::exception&) {
+    return std::nan("");
+  }
+}
+
+/// Per corner: detection error against the renderer's truth (px) and the
+/// innovation's normalised size, against time.
+std::vector<render::PlotSpec> videoPlots(const fusion::RunResult& run) {
+  const auto c = videoColumns(run);
+  if (c.empty() || !c.count("truth_u_px")) return {};
+  const char* corners[] = {"near_left", "near_right", "far_left", "far_right"};
+  const render::Color colours[] = {{0.1f, 0.3f, 0.8f}, {0.1f, 0.6f, 0.9f}, {0.8f, 0.3f, 0.1f}, {0.9f, 0.6f, 0.1f}};
+  render::PlotSpec error{"video: detected minus true corner (image distance)", "t (s)", "error (px)", {}, false};
+  render::PlotSpec nis{"video: normalised innovation squared of each fused corner (2 dof; 13.8 = the 0.999 gate)",
+                       "t (s)", "NIS", {}, false};
+  for (int k = 0; k < 4; ++k) {
+    render::PlotSeries e{corners[k], {}, {}, colours[k], 2.0f, render::SeriesStyle::Points};
+    render::PlotSeries q{corners[k], {}, {}, colours[k], 2.0f, render::SeriesStyle::Points};
+    for (std::size_t i = 0; i < c.at("corner").size(); ++i) {
+      if (c.at("corner")[i] != corners[k]) continue;
+      const double t = number(c.at("t_s")[i]);
+      const double du = number(c.at("det_u_px")[i]) - number(c.at("truth_u_px")[i]);
+      const double dv = number(c.at("det_v_px")[i]) - number(c.at("truth_v_px")[i]);
+      if (std::isfinite(du) && std::isfinite(dv)) {
+        e.x.push_back(t);
+        e.y.push_back(std::hypot(du, dv));
+      }
+      const double n = number(c.at("nis")[i]);
+      if (std::isfinite(n)) {
+        q.x.push_back(t);
+        q.y.push_back(n);
+      }
+    }
+    if (!e.x.empty()) error.series.push_back(e);
+    if (!q.x.empty()) nis.series.push_back(q);
+  }
+  std::vector<render::PlotSpec> out;
+  if (!error.series.empty()) out.push_back(error);
+  if (!nis.series.empty()) out.push_back(nis);
+  return out;
+}
+
 }  // namespace
 #endif
 
@@ -79,6 +150,14 @@ std::string writeResultPlots(const std::string& plots_dir, const std::vector<fus
         if (i < first.sigma.size()) sigma[i] = std::abs(p.scale) * component(first.sigma[i], p.index);
       }
       draw(render::errorSigmaPlot(p.name, p.unit, t, error, sigma), std::string("error_") + p.file + ".png");
+    }
+    const std::vector<render::PlotSpec> video = videoPlots(first);
+    if (!video.empty()) {
+      md << "Video of the first run (video.csv): each measured corner's distance from its true position "
+            "(the renderer's ground truth, or the noise-free geometry), and the NIS of each corner the filter "
+            "took.\n\n";
+      draw(video[0], "video_error.png");
+      if (video.size() > 1) draw(video[1], "video_nis.png");
     }
     if (runs.size() > 1) {
       const std::vector<fusion::EpochStats> stats = fusion::epochStats(runs);
