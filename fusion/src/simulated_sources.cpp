@@ -26,19 +26,6 @@ Eigen::Vector3d bodyRateOverEarth(const Eigen::Vector3d& omega_ib_b, const Eigen
   return omega_ib_b - C_b2n.transpose() * (earth::earthRate_n(p.lat_rad) + earth::transportRate_n(p.lat_rad, p.h_m, v_n));
 }
 
-const char* statusName(const UpdateResult& r) {
-  switch (r.status) {
-    case UpdateStatus::Accepted:
-      return "accepted";
-    case UpdateStatus::RejectedByGate:
-      return "gated";
-    case UpdateStatus::RejectedLate:
-      return "late";
-    default:
-      return "invalid";
-  }
-}
-
 std::string number(double v, int decimals = 4) {
   if (!std::isfinite(v)) return "nan";
   char text[48];
@@ -206,7 +193,7 @@ void WheelSpeedSource::onUpdates(const MeasurementBatch& /*batch*/, const std::v
     if (i < results.size()) {
       const UpdateResult& r = results[i];
       log_ += pending_[i] + "," + number(r.innovation.size() ? r.innovation[0] : std::nan("")) + "," +
-              number(r.nis, 3) + "," + statusName(r) + "\n";
+              number(r.nis, 3) + "," + updateOutcomeName(r) + "\n";
     } else {
       log_ += pending_[i] + ",nan,nan,simulated\n";
     }
@@ -238,10 +225,7 @@ VideoGeometrySource::VideoGeometrySource(const Scenario& scenario, const TruthHi
       errors_on_(scenario.videoErrorsOn()),
       keep_(keep_log) {
   spec_.validate();
-  if (keep_)
-    log_ =
-        "frame,t_s,corner,pred_u_px,pred_v_px,pred_sigma_u_px,pred_sigma_v_px,det_u_px,det_v_px,det_cov_uu_px2,"
-        "det_cov_uv_px2,det_cov_vv_px2,truth_u_px,truth_v_px,innov_u_px,innov_v_px,nis,status,cold_start\n";
+  if (keep_) log_ = videoLogHeader();
 }
 
 double VideoGeometrySource::nextEpoch_s() const {
@@ -281,7 +265,13 @@ MeasurementBatch VideoGeometrySource::measure(const FilterPrior& prior) {
     const Eigen::Vector2d uv = errors_on_ ? truth_uv + spec_.noise_px * Eigen::Vector2d(n_u, n_v) : truth_uv;
     const double sigma = std::max(spec_.noise_px, 0.01);
     const Eigen::Matrix2d cov = Eigen::Matrix2d::Identity() * sigma * sigma;
-    Pending p{frame, t_capture, landmark.name, uv, truth_uv, cov, {}};
+    VideoLogRow p;
+    p.frame = frame;
+    p.t_s = t_capture;
+    p.landmark = landmark.name;
+    p.uv = uv;
+    p.truth_uv = truth_uv;
+    p.cov_px2 = cov;
     if (keep_) p.prediction = predictPixel(prior, spec_.camera, landmark.position_e, survey_C_n2e_);
     const bool bias = requestMeasurementBias(spec_, prior, landmark.name, spec_.bias_sigma_px.value_or(0.0), batch);
     batch.measurements.push_back({landmark.name, videoMeasurementModel(spec_, landmark, uv, cov, bias)});
@@ -302,22 +292,13 @@ MeasurementBatch VideoGeometrySource::measure(const FilterPrior& prior) {
 void VideoGeometrySource::onUpdates(const MeasurementBatch& /*batch*/, const std::vector<UpdateResult>& results) {
   if (!keep_) return;
   for (std::size_t i = 0; i < pending_.size() && i < results.size(); ++i) {
-    const Pending& p = pending_[i];
+    VideoLogRow& row = pending_[i];
     const UpdateResult& r = results[i];
-    Eigen::Vector2d innovation_px = Eigen::Vector2d::Constant(std::nan(""));
-    if (r.innovation.size() == 2 && spec_.model == VideoModelKind::Pinhole) {
-      Eigen::Matrix2d J;
-      geometry::pixelToAngles(spec_.camera.intrinsics, p.uv, &J);
-      innovation_px = J.inverse() * r.innovation;
-    }
+    if (spec_.model == VideoModelKind::Pinhole) row.innovation_px = innovationPixels(spec_.camera.intrinsics, row.uv, r);
+    row.nis = r.nis;
     const bool processed = r.status != UpdateStatus::RejectedInvalid || r.innovation.size() != 0;
-    log_ += std::to_string(p.frame) + "," + number(p.t_capture) + "," + p.corner + "," +
-            number(p.prediction.uv.x()) + "," + number(p.prediction.uv.y()) + "," +
-            number(std::sqrt(p.prediction.cov_px2(0, 0))) + "," + number(std::sqrt(p.prediction.cov_px2(1, 1))) + "," +
-            number(p.uv.x()) + "," + number(p.uv.y()) + "," + number(p.cov_px2(0, 0)) + "," +
-            number(p.cov_px2(0, 1)) + "," + number(p.cov_px2(1, 1)) + "," + number(p.truth_uv.x()) + "," +
-            number(p.truth_uv.y()) + "," + number(innovation_px.x()) + "," + number(innovation_px.y()) + "," +
-            number(r.nis, 3) + "," + (processed ? statusName(r) : "simulated") + ",0\n";
+    row.status = processed ? updateOutcomeName(r) : "simulated";
+    log_ += videoLogLine(row);
   }
   pending_.clear();
 }
@@ -329,9 +310,7 @@ SourceOutputs VideoGeometrySource::outputs() const {
   out.metrics["frames_with_landmarks"] = static_cast<double>(frames_with_landmarks_);
   out.metrics["measurements"] = static_cast<double>(measurements_);
   out.metrics["first_visible_t_s"] = first_visible_s_;
-  for (int i = 0; i < 3; ++i) out.metrics[std::string("survey_offset_") + "ned"[i] + "_m"] = errors_.survey_offset_n_m[i];
-  for (int i = 0; i < 3; ++i)
-    out.metrics[std::string("boresight_") + "xyz"[i] + "_deg"] = errors_.boresight_rad[i] * geometry::kRadToDeg;
+  addVideoErrorMetrics(errors_, out.metrics);
   return out;
 }
 

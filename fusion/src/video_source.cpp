@@ -2,6 +2,7 @@
 
 #include <Eigen/Eigenvalues>
 #include <cmath>
+#include <cstdio>
 #include <limits>
 #include <stdexcept>
 
@@ -203,6 +204,61 @@ double firstVisibleTime_s(const VideoSpec& spec, const std::vector<InsState>& tr
     for (const PointE& l : landmarks)
       if (visiblePixel(spec, landmarkInCamera(s, spec.camera.mount, l.position_e))) return s.t_s;
   return -1.0;
+}
+
+namespace {
+
+std::string fixed(double v, int decimals) {
+  if (!std::isfinite(v)) return "nan";
+  char text[48];
+  std::snprintf(text, sizeof text, "%.*f", decimals, v);
+  return text;
+}
+
+}  // namespace
+
+const std::string& videoLogHeader() {
+  static const std::string header =
+      "frame,t_s,corner,pred_u_px,pred_v_px,pred_sigma_u_px,pred_sigma_v_px,det_u_px,det_v_px,det_cov_uu_px2,"
+      "det_cov_uv_px2,det_cov_vv_px2,truth_u_px,truth_v_px,innov_u_px,innov_v_px,nis,status,cold_start\n";
+  return header;
+}
+
+std::string videoLogLine(const VideoLogRow& r) {
+  const auto& p = r.prediction;
+  return std::to_string(r.frame) + "," + fixed(r.t_s, 4) + "," + r.landmark + "," + fixed(p.uv.x(), 4) + "," +
+         fixed(p.uv.y(), 4) + "," + fixed(std::sqrt(p.cov_px2(0, 0)), 4) + "," + fixed(std::sqrt(p.cov_px2(1, 1)), 4) +
+         "," + fixed(r.uv.x(), 4) + "," + fixed(r.uv.y(), 4) + "," + fixed(r.cov_px2(0, 0), 5) + "," +
+         fixed(r.cov_px2(0, 1), 5) + "," + fixed(r.cov_px2(1, 1), 5) + "," + fixed(r.truth_uv.x(), 4) + "," +
+         fixed(r.truth_uv.y(), 4) + "," + fixed(r.innovation_px.x(), 4) + "," + fixed(r.innovation_px.y(), 4) + "," +
+         fixed(r.nis, 3) + "," + r.status + "," + (r.cold_start ? "1" : "0") + "\n";
+}
+
+const char* updateOutcomeName(const UpdateResult& result) {
+  switch (result.status) {
+    case UpdateStatus::Accepted:
+      return "accepted";
+    case UpdateStatus::RejectedByGate:
+      return "gated";
+    case UpdateStatus::RejectedLate:
+      return "late";
+    default:
+      return "invalid";
+  }
+}
+
+Eigen::Vector2d innovationPixels(const geometry::CameraIntrinsics& intrinsics, const Eigen::Vector2d& uv,
+                                 const UpdateResult& result) {
+  if (result.innovation.size() != 2 || !uv.allFinite()) return Eigen::Vector2d::Constant(std::nan(""));
+  Eigen::Matrix2d J;
+  geometry::pixelToAngles(intrinsics, uv, &J);
+  return J.inverse() * result.innovation;
+}
+
+void addVideoErrorMetrics(const VideoRunErrors& errors, std::map<std::string, double>& metrics) {
+  for (int i = 0; i < 3; ++i) metrics[std::string("survey_offset_") + "ned"[i] + "_m"] = errors.survey_offset_n_m[i];
+  for (int i = 0; i < 3; ++i)
+    metrics[std::string("boresight_") + "xyz"[i] + "_deg"] = errors.boresight_rad[i] * geometry::kRadToDeg;
 }
 
 ThesisVideoModel thesisVideoModel(const VideoSpec& spec, const Eigen::Vector3d& landmark_e) {

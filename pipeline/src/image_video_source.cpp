@@ -32,19 +32,6 @@ std::string number(double v, int decimals = 4) {
   return text;
 }
 
-const char* statusName(const fusion::UpdateResult& r) {
-  switch (r.status) {
-    case fusion::UpdateStatus::Accepted:
-      return "accepted";
-    case fusion::UpdateStatus::RejectedByGate:
-      return "gated";
-    case fusion::UpdateStatus::RejectedLate:
-      return "late";
-    default:
-      return "invalid";
-  }
-}
-
 /// The prior the detector searches around: the filter's predicted pixel with
 /// its covariance, floored.
 vision::CornerPrior cornerPrior(geometry::RunwayCorner corner, const fusion::PixelPrediction& p, double floor_px) {
@@ -106,10 +93,7 @@ ImageVideoSource::ImageVideoSource(const fusion::RunContext& context, const Imag
   spec_.validate();
   if (context.scenario.trajectory.anchor == fusion::Anchor::Start)
     throw std::invalid_argument("video from images needs a scenario landing on a runway");
-  if (keep_)
-    log_ =
-        "frame,t_s,corner,pred_u_px,pred_v_px,pred_sigma_u_px,pred_sigma_v_px,det_u_px,det_v_px,det_cov_uu_px2,"
-        "det_cov_uv_px2,det_cov_vv_px2,truth_u_px,truth_v_px,innov_u_px,innov_v_px,nis,status,cold_start\n";
+  if (keep_) log_ = fusion::videoLogHeader();
   if (keep_ && !config_.frames_dir.empty()) {
     fs::create_directories(fs::path(config_.frames_dir) / "frames");
     frames_csv_ = "frame,t_s,file,x_l_m,y_l_m,z_l_m,height_m,distance_to_threshold_m\n";
@@ -306,20 +290,20 @@ void ImageVideoSource::onUpdates(const fusion::MeasurementBatch& /*batch*/,
           row.measurement >= 0 && static_cast<std::size_t>(row.measurement) < results.size()
               ? &results[static_cast<std::size_t>(row.measurement)]
               : nullptr;
-      Eigen::Vector2d innovation_px = Eigen::Vector2d::Constant(std::nan(""));
-      if (r && r->innovation.size() == 2 && spec_.model == fusion::VideoModelKind::Pinhole) {
-        Eigen::Matrix2d J;
-        geometry::pixelToAngles(spec_.camera.intrinsics, row.uv, &J);
-        innovation_px = J.inverse() * r->innovation;
-      }
-      const std::string status = r ? statusName(*r) : row.detected ? "not_used" : "missed";
-      log_ += std::to_string(row.frame) + "," + number(row.t_s) + "," + row.corner + "," +
-              number(row.prediction.uv.x()) + "," + number(row.prediction.uv.y()) + "," +
-              number(std::sqrt(row.prediction.cov_px2(0, 0))) + "," + number(std::sqrt(row.prediction.cov_px2(1, 1))) +
-              "," + number(row.uv.x()) + "," + number(row.uv.y()) + "," + number(row.cov_px2(0, 0), 5) + "," +
-              number(row.cov_px2(0, 1), 5) + "," + number(row.cov_px2(1, 1), 5) + "," + number(row.truth_uv.x()) +
-              "," + number(row.truth_uv.y()) + "," + number(innovation_px.x()) + "," + number(innovation_px.y()) +
-              "," + number(r ? r->nis : std::nan(""), 3) + "," + status + "," + (row.cold_start ? "1" : "0") + "\n";
+      fusion::VideoLogRow line;
+      line.frame = row.frame;
+      line.t_s = row.t_s;
+      line.landmark = row.corner;
+      line.prediction = row.prediction;
+      line.uv = row.uv;
+      line.cov_px2 = row.cov_px2;
+      line.truth_uv = row.truth_uv;
+      if (r && spec_.model == fusion::VideoModelKind::Pinhole)
+        line.innovation_px = fusion::innovationPixels(spec_.camera.intrinsics, row.uv, *r);
+      line.nis = r ? r->nis : std::nan("");
+      line.status = r ? fusion::updateOutcomeName(*r) : row.detected ? "not_used" : "missed";
+      line.cold_start = row.cold_start;
+      log_ += fusion::videoLogLine(line);
     }
     if (!config_.frames_dir.empty() && current_.rendered) {
       char name[32];
@@ -401,9 +385,7 @@ fusion::SourceOutputs ImageVideoSource::outputs() const {
   out.metrics["detect_ms_total"] = counts_.detect_ms;
   out.metrics["wait_ms_total"] = counts_.wait_ms;
   out.metrics["first_detection_t_s"] = counts_.first_detection_t_s;
-  for (int i = 0; i < 3; ++i) out.metrics[std::string("survey_offset_") + "ned"[i] + "_m"] = errors_.survey_offset_n_m[i];
-  for (int i = 0; i < 3; ++i)
-    out.metrics[std::string("boresight_") + "xyz"[i] + "_deg"] = errors_.boresight_rad[i] * geometry::kRadToDeg;
+  fusion::addVideoErrorMetrics(errors_, out.metrics);
   return out;
 }
 

@@ -87,14 +87,6 @@ class VideoGeometrySource : public MeasurementSource {
   SourceOutputs outputs() const override;
 
  private:
-  struct Pending {
-    long frame;
-    double t_capture;
-    std::string corner;
-    Eigen::Vector2d uv, truth_uv;
-    Eigen::Matrix2d cov_px2;
-    PixelPrediction prediction;
-  };
   const TruthHistory& truth_;
   VideoSpec spec_;
   EpochClock clock_;
@@ -107,7 +99,7 @@ class VideoGeometrySource : public MeasurementSource {
   bool keep_;
   double first_visible_s_ = -1.0;
   std::uint64_t frames_ = 0, frames_with_landmarks_ = 0, measurements_ = 0;
-  std::vector<Pending> pending_;
+  std::vector<VideoLogRow> pending_;  // log rows of the last batch, completed by onUpdates
   std::string log_;
 };
 

@@ -8,7 +8,9 @@
 /// the noise and timing settings (thesis 4.1.8, 6.2.1.4), and the filter's
 /// prediction of a landmark's pixel with its covariance (a tracker's prior).
 #include <Eigen/Core>
+#include <cmath>
 #include <cstdint>
+#include <map>
 #include <optional>
 #include <string>
 #include <vector>
@@ -148,6 +150,34 @@ std::optional<Eigen::Vector2d> visiblePixel(const VideoSpec& spec, const Eigen::
 /// along the truth samples (t_s, body state); negative if never. The `video`
 /// window of a run is defined by this geometry, whichever sensors it used.
 double firstVisibleTime_s(const VideoSpec& spec, const std::vector<InsState>& truth);
+
+/// One row of video.csv: a landmark of a frame, what the filter predicted,
+/// what was measured, the truth, and the update's outcome (nan: none).
+struct VideoLogRow {
+  long frame = 0;
+  double t_s = 0.0;  ///< capture time
+  std::string landmark;
+  PixelPrediction prediction;
+  Eigen::Vector2d uv = Eigen::Vector2d::Constant(std::nan(""));  ///< measured pixel
+  Eigen::Matrix2d cov_px2 = Eigen::Matrix2d::Constant(std::nan(""));
+  Eigen::Vector2d truth_uv = Eigen::Vector2d::Constant(std::nan(""));
+  Eigen::Vector2d innovation_px = Eigen::Vector2d::Constant(std::nan(""));
+  double nis = std::nan("");
+  std::string status;  ///< accepted, gated, invalid, late, missed, not_used, simulated
+  bool cold_start = false;
+};
+/// The header line of video.csv (with its newline).
+const std::string& videoLogHeader();
+/// A row of video.csv (with its newline).
+std::string videoLogLine(const VideoLogRow& row);
+/// The outcome of an update as video.csv and wss.csv name it.
+const char* updateOutcomeName(const UpdateResult& result);
+/// The innovation of a pinhole video update (camera angles, rad) in pixels
+/// at the measured pixel; nan unless it has two components.
+Eigen::Vector2d innovationPixels(const geometry::CameraIntrinsics& intrinsics, const Eigen::Vector2d& uv,
+                                 const UpdateResult& result);
+/// The run's survey offset (m) and camera misalignment (deg) as source metrics.
+void addVideoErrorMetrics(const VideoRunErrors& errors, std::map<std::string, double>& metrics);
 
 /// The thesis model of a landmark (no measurement yet): its position, the
 /// camera mount, the sphere's radius and the Jacobian variant of the spec.
