@@ -77,7 +77,7 @@ campaigns=(
   "wss_B-|gnss,baro,wss|--set imu.class=B-"
   "video_thesis_A|gnss,baro,video|$thesis_video"
   "wss_video_thesis_A|gnss,baro,wss,video|$thesis_video"
-  "open_loop_A|gnss,baro|--set filter.closed_loop=off"
+  "open_loop_A|gnss,baro|--set filter.closed_loop=off --set video.camera=../cameras/thesis_boresight.yaml"
   "as_it_was|gnss,baro,video|$as_it_was"
   "as_it_was_exact_jacobian|gnss,baro,video|$as_it_was --set video.thesis_jacobian=exact"
   "as_it_was_printed_jacobian|gnss,baro,video|$as_it_was --set video.thesis_jacobian=printed"
@@ -143,6 +143,8 @@ def window(s):
     return s["windows"]["all"]
 
 def fmt(v):
+    if v is None or v != v:
+        return "-"
     return f"{v:.3g}"
 
 def cell(name, key):

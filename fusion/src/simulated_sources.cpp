@@ -251,7 +251,8 @@ MeasurementBatch VideoGeometrySource::measure(const FilterPrior& prior) {
     // The world is where the aerodrome data say, plus the run's survey error.
     const Eigen::Vector3d true_e = landmark.position_e + survey_C_n2e_ * errors_.survey_offset_n_m;
     // Seen by the real (misaligned) camera.
-    const auto visible = visiblePixel(spec_, R_bore * landmarkInCamera(truth, spec_.camera.mount, true_e));
+    const Eigen::Vector3d p_c = R_bore * landmarkInCamera(truth, spec_.camera.mount, true_e);
+    const auto visible = visiblePixel(spec_, p_c);
     if (!visible) continue;
     Eigen::Vector2d truth_uv = *visible;
     if (spec_.simulate_with_thesis_model) {
@@ -271,6 +272,7 @@ MeasurementBatch VideoGeometrySource::measure(const FilterPrior& prior) {
     p.landmark = landmark.name;
     p.uv = uv;
     p.truth_uv = truth_uv;
+    p.range_m = p_c.norm();
     p.cov_px2 = cov;
     if (keep_) p.prediction = predictPixel(prior, spec_.camera, landmark.position_e, survey_C_n2e_);
     const bool bias = requestMeasurementBias(spec_, prior, landmark.name, spec_.bias_sigma_px.value_or(0.0), batch);

@@ -220,7 +220,7 @@ std::string fixed(double v, int decimals) {
 const std::string& videoLogHeader() {
   static const std::string header =
       "frame,t_s,corner,pred_u_px,pred_v_px,pred_sigma_u_px,pred_sigma_v_px,det_u_px,det_v_px,det_cov_uu_px2,"
-      "det_cov_uv_px2,det_cov_vv_px2,truth_u_px,truth_v_px,innov_u_px,innov_v_px,nis,status,cold_start\n";
+      "det_cov_uv_px2,det_cov_vv_px2,truth_u_px,truth_v_px,innov_u_px,innov_v_px,nis,status,cold_start,range_m\n";
   return header;
 }
 
@@ -231,7 +231,7 @@ std::string videoLogLine(const VideoLogRow& r) {
          "," + fixed(r.uv.x(), 4) + "," + fixed(r.uv.y(), 4) + "," + fixed(r.cov_px2(0, 0), 5) + "," +
          fixed(r.cov_px2(0, 1), 5) + "," + fixed(r.cov_px2(1, 1), 5) + "," + fixed(r.truth_uv.x(), 4) + "," +
          fixed(r.truth_uv.y(), 4) + "," + fixed(r.innovation_px.x(), 4) + "," + fixed(r.innovation_px.y(), 4) + "," +
-         fixed(r.nis, 3) + "," + r.status + "," + (r.cold_start ? "1" : "0") + "\n";
+         fixed(r.nis, 3) + "," + r.status + "," + (r.cold_start ? "1" : "0") + "," + fixed(r.range_m, 1) + "\n";
 }
 
 const char* updateOutcomeName(const UpdateResult& result) {

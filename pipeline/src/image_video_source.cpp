@@ -219,6 +219,7 @@ fusion::MeasurementBatch ImageVideoSource::measure(const fusion::FilterPrior& pr
     const auto& truth = current_.truth[static_cast<std::size_t>(c)];
     row.truth_uv = truth.uv;
     row.truth_visible = truth.visible;
+    row.range_m = truth.range_m;
     counts_.corners_visible += truth.visible ? 1 : 0;
     if (row.prediction.in_front && k.contains(row.prediction.uv) &&
         majorSigma(row.prediction.cov_px2) <= config_.track_max_sigma_px)
@@ -298,6 +299,7 @@ void ImageVideoSource::onUpdates(const fusion::MeasurementBatch& /*batch*/,
       line.uv = row.uv;
       line.cov_px2 = row.cov_px2;
       line.truth_uv = row.truth_uv;
+      line.range_m = row.range_m;
       if (r && spec_.model == fusion::VideoModelKind::Pinhole)
         line.innovation_px = fusion::innovationPixels(spec_.camera.intrinsics, row.uv, *r);
       line.nis = r ? r->nis : std::nan("");

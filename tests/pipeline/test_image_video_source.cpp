@@ -99,7 +99,7 @@ TEST_CASE("a short image-based run: rendered, detected, tracked, fused", "[pipel
   // video.csv: one row per frame and visible corner, the capture times on the 10 Hz grid.
   const auto rows = csvRows(r.source_outputs.at("video").files.at("video.csv"));
   REQUIRE(rows.size() > 100);
-  CHECK(rows.front().size() == 19);
+  CHECK(rows.front().size() == 20);
   double worst_error = 0.0;
   for (std::size_t i = 1; i < rows.size(); ++i) {
     const double t = std::stod(rows[i][1]);

@@ -180,7 +180,11 @@ std::optional<fusion::Window> videoWindow(const fusion::Scenario& scenario, cons
   if (runs.empty() || scenario.trajectory.anchor == fusion::Anchor::Start) return std::nullopt;
   std::vector<fusion::InsState> truth;
   for (const auto& s : runs.front().truth) truth.push_back(fusion::makeInsState(s.t_s, s.position, s.v_n, s.euler_rad));
-  const double first = fusion::firstVisibleTime_s(scenario.video, truth);
+  // The runway's four threshold corners whichever landmarks the sensor uses,
+  // so that runs with other landmark sets compare on the same samples.
+  fusion::VideoSpec geometry = scenario.video;
+  geometry.landmarks = fusion::LandmarkSet::Corners;
+  const double first = fusion::firstVisibleTime_s(geometry, truth);
   if (!(first >= 0.0) || first >= t_end_s) return std::nullopt;
   return fusion::Window{"video", first, t_end_s};
 }

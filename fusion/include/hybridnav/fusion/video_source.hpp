@@ -161,6 +161,7 @@ struct VideoLogRow {
   Eigen::Vector2d uv = Eigen::Vector2d::Constant(std::nan(""));  ///< measured pixel
   Eigen::Matrix2d cov_px2 = Eigen::Matrix2d::Constant(std::nan(""));
   Eigen::Vector2d truth_uv = Eigen::Vector2d::Constant(std::nan(""));
+  double range_m = std::nan("");  ///< true distance from the camera to the landmark
   Eigen::Vector2d innovation_px = Eigen::Vector2d::Constant(std::nan(""));
   double nis = std::nan("");
   std::string status;  ///< accepted, gated, invalid, late, missed, not_used, simulated

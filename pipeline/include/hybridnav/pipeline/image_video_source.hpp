@@ -103,6 +103,7 @@ class ImageVideoSource : public fusion::MeasurementSource {
     Eigen::Matrix2d cov_px2 = Eigen::Matrix2d::Constant(std::nan(""));
     Eigen::Vector2d truth_uv = Eigen::Vector2d::Constant(std::nan(""));
     bool truth_visible = false;
+    double range_m = std::nan("");
     bool cold_start = false;
     int measurement = -1;  ///< index in the batch, -1: not measured
   };

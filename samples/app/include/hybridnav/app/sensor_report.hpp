@@ -32,8 +32,10 @@ std::string videoMarkdown(const std::vector<fusion::RunResult>& runs);
 
 /// The part of the run in which the scenario's camera sees a landmark (video
 /// may be used): from the first truth sample of the first run at which it
-/// does (video.* geometry: landmarks, range, image margin) to t_end_s, whether
-/// or not the runs used video; none for a scenario not landing on a runway.
+/// sees one of the runway's four threshold corners (video.camera,
+/// max_range_m, edge_margin_px; whichever landmarks the sensor measures) to
+/// t_end_s, whether or not the runs used video; none for a scenario not
+/// landing on a runway.
 std::optional<fusion::Window> videoWindow(const fusion::Scenario& scenario, const std::vector<fusion::RunResult>& runs,
                                           double t_end_s);
 
