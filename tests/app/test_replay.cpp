@@ -1,6 +1,6 @@
 // Same seed, same outputs: two runs, montecarlo on 1 and 2 threads, and a run
 // repeated from its own folder (`run --replay DIR`) give byte-identical files
-// apart from the timing fields (wall_s, wall time) and the command line that
+// apart from the timing fields (wall_s, wall time, summary.json's timing) and the command line that
 // report.md and hybridnav.json quote.
 #include <catch2/catch.hpp>
 #include <filesystem>
@@ -28,7 +28,12 @@ fs::path fresh(const std::string& name) {
 std::string comparable(const fs::path& file) {
   std::istringstream in(hybridnav_test::slurp(file));
   std::string out, line;
+  int timing_depth = 0;  // inside summary.json's "timing" object (wall-clock seconds)
   while (std::getline(in, line)) {
+    if (timing_depth > 0 || line.find("\"timing\"") != std::string::npos) {
+      for (const char c : line) timing_depth += (c == '{') - (c == '}');
+      continue;
+    }
     if (line.find("\"wall_s\"") != std::string::npos || line.rfind("- wall time ", 0) == 0 ||
         line.rfind("Reproduce: ", 0) == 0)
       continue;
@@ -89,7 +94,7 @@ TEST_CASE("run --replay DIR repeats a run exactly from its own folder", "[app][r
   CHECK_THAT(hybridnav_test::slurp(original / "config_used.yaml"), Catch::Contains("#   seed 11: GPS week "));
   REQUIRE(runCommand("run", {"--replay", original.string(), "--out", replayed.string(), "--quiet"}) == 0);
   requireSameFiles(original, replayed);
-  CHECK_THAT(hybridnav_test::slurp(replayed / "report.md"), Catch::Contains("aiding: gnss ,"));
+  CHECK_THAT(hybridnav_test::slurp(replayed / "report.md"), Catch::Contains("aiding: gnss, simulated"));
 
   // Run k of a montecarlo folder: --replay DIR --seed S+k.
   REQUIRE(runCommand("montecarlo", {"--out", mc.string(), "--quiet", "--runs", "2", "--seed", "20", "--set",

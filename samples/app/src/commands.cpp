@@ -315,8 +315,9 @@ bool isInputError(const std::exception& e) {
 std::string programUsage() {
   return "usage: hybridnav <command> [options]   (hybridnav <command> --help for its options)\n"
          "commands:\n"
-         "  simulate       trajectory truth and raw sensor files (IMU, baro, GNSS)\n"
-         "  run            one navigation run: the INS aided by GNSS and baro through the EKF (or free inertial)\n"
+         "  simulate       trajectory truth and raw sensor files (IMU, baro, GNSS, wheel speeds, video)\n"
+         "  run            one navigation run: the INS aided by GNSS, baro, wheel speeds and video (from the\n"
+         "                 geometry or from rendered images through the detector) through the EKF\n"
          "  montecarlo     N runs with new seeds in parallel, thesis-style statistics per flight phase\n"
          "  render         offscreen approach images (PNG) and their ground-truth corners\n"
          "  detect         runway corners of one image (JSON on stdout)\n"

@@ -174,7 +174,8 @@ int run(const RenderArgs& o) {
   try {
     built.emplace(scene, camera.intrinsics, options);
   } catch (const render::RenderOptionError& e) {
-    throw ConfigError(std::string("--msaa ") + std::to_string(o.multisamples) + ": " + e.what());
+    throw ConfigError((o.multisamples ? std::string("--msaa ") : std::string("render.msaa ")) +
+                      std::to_string(options.multisamples) + ": " + e.what());
   }
   render::SceneRenderer& renderer = *built;
   if (!o.quiet) std::fprintf(stderr, "render: %s\n", renderer.context().description().c_str());

@@ -163,6 +163,7 @@ void loadVideo(Config& c, const std::string& scenario_path, fusion::VideoSpec& v
   }
   const std::string camera = resolve(c.text("video.camera", defaultCameraPath()), scenario_path);
   if (!fs::is_regular_file(camera)) c.fail("video.camera", "'" + camera + "'", "an existing camera asset file");
+  c.echo("video.camera", absolutePath(camera));  // config_used.yaml replays from any folder
   v.camera = loadCamera(camera);
 }
 
