@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# The runway detector campaign of issue 5, end to end: renders the sequences
+# The runway detector campaign, end to end (docs/detector.md): renders the sequences
 # (the default LFBO approach to 14R in clear weather and at CAT I, II and III
 # visibility, and the approach to the parallel runway 14L used for tuning),
 # tunes the detector on 14L, scores the best parameters on the 14R sequence

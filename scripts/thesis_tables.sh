@@ -188,7 +188,7 @@ table("Table 10: GNSS receiver, IMU class A", ["gps-l1_A", "gps-l1l5_A", "gps+ga
 table("Table 11: IMU class, gps+gal-dual", ["gps+gal-dual_A", "gps+gal-dual_B+", "gps+gal-dual_B-"], "INS class",
       class_labels)
 
-# Position ordering (issue 3: single > dual > dual-constellation, like the thesis).
+# Position ordering: single > dual > dual-constellation, like the thesis (Table 10).
 lines.append("## Checks\n")
 order_ok = True
 for key in ("north_m", "east_m"):

@@ -1,7 +1,7 @@
 // Runway detector speed at 1280 x 1024 on one core (OpenCV threads off):
 // cold start on the whole image and tracking from predicted corners, on the
 // stored rendered LFBO frames of tests/data/lfbo_frames (4.4 km, 2.3 km and
-// 750 m from the threshold). Targets (issue 5): cold >= 15 frames/s,
+// 750 m from the threshold). Targets (docs/detector.md#speed): cold >= 15 frames/s,
 // tracking >= 50 frames/s. The *Area benchmarks add what the MSAA campaign's
 // base parameters switch on for anti-aliased frames (far_end_by_grey and
 // area_edges, with refine_blur_sigma_px 0.4 as tuned). Run: build/bin/bench_vision

@@ -1,5 +1,5 @@
 // Filter consistency of the GNSS/baro-INS hybridization on lfbo_approach
-// (issue 3 "Done means"): the mean NEES of position, velocity and attitude
+// (the acceptance of docs/navigation.md#consistency): the mean NEES of position, velocity and attitude
 // over a seeded Monte Carlo campaign, split by block and axis so that a
 // failure names what is mis-modelled, and the thesis' own check (6.3, Figure
 // 51): the mean filter sigma against the empirical RMS of the error.
@@ -127,7 +127,7 @@ TEST_CASE("GNSS/baro-INS consistency, class A, gps+gal-dual: NEES in its band, s
     CHECK(c.block[b] < band(3, kRuns).second);
   }
   // Thesis 6.3 (Figure 51): the mean sigma of the filter against the
-  // empirical RMS; issue 3 allows 10 % below. Over the whole run that holds
+  // empirical RMS; the acceptance allows 10 % below. Over the whole run that holds
   // as stated. Epoch by epoch, the RMS of N runs is itself uncertain by
   // 1/sqrt(2N) (10 % at 50 runs) and the errors are correlated over tens of
   // seconds, so a consistent filter's 30 s windows dip 2-3 such sigmas: they
@@ -138,7 +138,7 @@ TEST_CASE("GNSS/baro-INS consistency, class A, gps+gal-dual: NEES in its band, s
     CHECK(c.overall_ratio[i] >= 0.9);
     CHECK(c.worst_window_ratio[i] >= 0.75);
   }
-  // Issue 3's criterion with the statistic of report.md (sliding 10 s
+  // The acceptance criterion with the statistic of report.md (sliding 10 s
   // windows after 10 s). A window of N runs has about N degrees of freedom,
   // so the criterion "never below 0.9" is asserted at its one-window
   // sampling floor 0.9 sqrt(N / chi2_N(0.95)) (0.78 at 50 runs); the 0.9

@@ -1,4 +1,4 @@
-// Coasting (issue 3): every satellite masked for 60 s on final
+// Coasting: every satellite masked for 60 s on final
 // (gnss.outage_start_s, gnss.outage_duration_s). The run must not fail, the
 // filter's covariance must grow through the outage (INS and baro loop alone,
 // clock free-running), and when the satellites return the errors must come

@@ -213,7 +213,7 @@ TEST_CASE("eval-detector: a sequence without runway, and bad inputs", "[app][det
   }
 }
 
-TEST_CASE("tune's score: detection among the combinations accurate below 4 km, as issue 5 requires", "[app][detector]") {
+TEST_CASE("tune's score: detection among the combinations accurate below 4 km, as the acceptance requires", "[app][detector]") {
   hybridnav::vision::EvaluationSummary s;
   s.overall.detection_rate = 0.9;
   s.overall.gross_rate = 0.0;

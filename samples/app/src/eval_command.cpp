@@ -34,7 +34,7 @@ namespace fs = std::filesystem;
 using vision::ErrorStats;
 using vision::EvaluationSummary;
 
-// Acceptance figures of issue 5 (report.md pass/fail and the tuning score).
+// The detector's acceptance figures (docs/detector.md) (report.md pass/fail and the tuning score).
 constexpr double kRequiredDetectionRate = 0.95;
 constexpr double kRequiredRmsBelow4km_px = 0.7;
 constexpr double kRequiredP95Below4km_px = 1.5;
@@ -194,7 +194,7 @@ std::string reportMarkdown(const EvaluationSummary& s, const RunInfo& info, cons
     << "- NEES/dof: mean of e^T cov^-1 e over the non-gross matched corners, divided by 2 (1 when the "
        "reported covariance is consistent); with the gross ones: "
     << fixed(s.overall.nees_per_dof_all, 2) << "\n\n";
-  o << "## Acceptance (issue 5)\n\n| criterion | measured | required | result |\n|---|---:|---:|---|\n"
+  o << "## Acceptance\n\n| criterion | measured | required | result |\n|---|---:|---:|---|\n"
     << "| detection rate (eligible corners) | " << percent(s.overall.detection_rate) << " | >= 95 % | "
     << passFail(acc.detection) << " |\n"
     << "| detection rate, approach (threshold ahead) | " << percent(s.approach.detection_rate) << " | >= 95 % | "
@@ -361,7 +361,7 @@ std::string evalHelp() {
          "  --out DIR2        result folder (required); written as DIR2.partial, renamed when complete\n"
          "  --quiet           no progress on stderr\n"
          "Writes detector_summary.json (DESIGN.md keys plus NEES, per corner, timing ...), report.md (tables,\n"
-         "pass/fail against issue 5: detection >= 95 %, RMS <= 0.7 px and p95 <= 1.5 px below 4 km,\n"
+         "pass/fail against the acceptance: detection >= 95 %, RMS <= 0.7 px and p95 <= 1.5 px below 4 km,\n"
          "gross <= 0.5 %, NEES per dof in [0.5, 2]), detections.csv (one row per reported corner) and plots/.\n"
          "Eligible corners: visible and the runway at least 20 px wide (the wider of its two ends in view);\n"
          "the figures are also split by phase: approach (the threshold ahead) and past the threshold.\n";

@@ -49,7 +49,7 @@ struct EpochStats {
 };
 std::vector<EpochStats> epochStats(const std::vector<RunResult>& runs);
 
-/// Issue 3's consistency criterion, mean filter sigma against the empirical
+/// The consistency criterion (docs/navigation.md#consistency), mean filter sigma against the empirical
 /// RMS (thesis 6.3, Figure 51), per component of EpochStats: the ratio
 /// sqrt(sum sigma^2 / sum RMS^2) pooled over the whole run, and its minimum
 /// over sliding windows of `window_s` (a window starts at every epoch from

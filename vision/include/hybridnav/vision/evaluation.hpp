@@ -1,6 +1,6 @@
 #pragma once
 /// \file
-/// Detector evaluation against the renderer's ground truth (issue 5, items 4-6).
+/// Detector evaluation against the renderer's ground truth (docs/detector.md).
 ///
 /// A rendered sequence is the folder `hybridnav render` writes: frames/NNNNNN.png,
 /// groundtruth.csv (frame,t_s,corner,u_px,v_px,visible,range_m), frames.csv

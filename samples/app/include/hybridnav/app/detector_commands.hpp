@@ -17,7 +17,7 @@ namespace hybridnav::app {
 
 /// `tune`'s score of one combination on the tuning sequence: feasible when
 /// its gross rate is at most 0.5 % and its RMS and p95 errors below 4 km at
-/// most 0.7 and 1.5 px (issue 5; no corner below 4 km is not feasible);
+/// most 0.7 and 1.5 px (docs/detector.md; no corner below 4 km is not feasible);
 /// score = detection rate of the eligible corners, minus 1 when infeasible.
 struct TuneScore {
   bool feasible = false;
