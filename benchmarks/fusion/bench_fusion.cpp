@@ -15,6 +15,7 @@
 #include "hybridnav/fusion/ins.hpp"
 #include "hybridnav/fusion/pseudorange_model.hpp"
 #include "hybridnav/fusion/trajectory.hpp"
+#include "hybridnav/fusion/video_model.hpp"
 
 namespace {
 
@@ -143,6 +144,74 @@ void BM_FilterEpoch(benchmark::State& state) {
   state.counters["states"] = static_cast<double>(filter.x().size());
 }
 BENCHMARK(BM_FilterEpoch)->Args({18, 10})->Args({18, 1})->Args({8, 10})->Unit(benchmark::kMicrosecond);
+
+// One 10 Hz video epoch as the run loop processes it: a prediction of 0.1 s
+// and the four threshold corners' camera angles (four 2-D pinhole updates,
+// each with its corner's 2-state measurement-error block), the state holding
+// the 18 fixed states, 12 satellite biases and the 8 corner states (38).
+void BM_FilterVideoEpoch(benchmark::State& state) {
+  const InsState nav = makeInsState(0.0, {43.6 * M_PI / 180.0, 1.37 * M_PI / 180.0, 300.0},
+                                    Eigen::Vector3d(-50.0, 45.0, 3.5), Eigen::Vector3d(0.0, -0.05, 2.4), 0.0);
+  Eigen::VectorXd sigma(idx::kFixedSize);
+  seg(sigma, idx::kPosAngle).setConstant(3e-7);
+  sigma[idx::kH] = 2.0;
+  sigma[idx::kAB] = 1e-4;
+  seg(sigma, idx::kVel).setConstant(0.05);
+  seg(sigma, idx::kAtt).setConstant(1e-4);
+  seg(sigma, idx::kGyroBias).setConstant(5e-8);
+  seg(sigma, idx::kAccelBias).setConstant(5e-4);
+  sigma[idx::kCb] = 3.0;
+  sigma[idx::kCd] = 0.3;
+  FilterConfig config;
+  config.noise = ProcessNoiseConfig::fromImuSpec(ImuErrorSpec::forClass(ImuClass::A));
+  config.noise.baro_noise_sigma_m = 5.0;
+  config.gate.enabled = false;  // every update costs the same
+  Filter filter(Eigen::VectorXd::Zero(idx::kFixedSize), sigma.cwiseAbs2().asDiagonal(), config);
+  for (int i = 0; i < 12; ++i)
+    filter.addBlock({"sat.B" + std::to_string(i), Eigen::VectorXd::Zero(1), Eigen::VectorXd::Ones(1), 1800.0,
+                     Eigen::VectorXd::Ones(1)});
+  // The four corners of a 45 m wide runway threshold 3 km ahead, 300 m below.
+  const earth::Geodetic& p = nav.position();
+  const double heading = 2.4;
+  const Eigen::Vector2d along(std::cos(heading), std::sin(heading)), across(-along.y(), along.x());
+  std::vector<VideoAngleModel> corners;
+  for (int c = 0; c < 4; ++c) {
+    const Eigen::Vector2d d = (3000.0 + (c / 2) * 3000.0) * along + ((c % 2) ? 22.5 : -22.5) * across;
+    VideoAngleModel m;
+    m.landmark_e = earth::geodeticToEcef(earth::addNedOffset(p, {d.x(), d.y(), 300.0}));
+    m.cov_rad2 = Eigen::Matrix2d::Identity() * 1e-8;  // 0.1 mrad: half a pixel of a 50 deg, 1280 px camera
+    m.bias_block = "video.bias.corner" + std::to_string(c);
+    filter.addBlock({m.bias_block, Eigen::VectorXd::Zero(2), Eigen::VectorXd::Constant(2, 1e-4), 5.0,
+                     Eigen::VectorXd::Constant(2, 1e-4)});
+    corners.push_back(m);
+  }
+  for (auto& m : corners) m.alpha_rad = m.predict(nav, filter.x(), filter.layout()) + Eigen::Vector2d(1e-4, -1e-4);
+  ErrorDynamicsInput input;
+  input.nav = nav;
+  input.f_b_mps2 = {0.0, 0.0, -9.81};
+  input.baro_loop = BaroLoopConfig{};
+  {
+    Filter check = filter;
+    for (const auto& m : corners)
+      if (!check.update("video", check.time_s(), m, nav).accepted()) {
+        state.SkipWithError("a corner's update was not accepted: the benchmark would time a refusal");
+        return;
+      }
+  }
+  const Filter start = filter;
+  long epochs = 0;
+  for (auto _ : state) {
+    filter.predict(0.1, input);
+    for (const auto& m : corners) benchmark::DoNotOptimize(filter.update("video", filter.time_s(), m, nav));
+    if (++epochs % 600 == 0) {  // keep P from collapsing over long runs
+      state.PauseTiming();
+      filter = start;
+      state.ResumeTiming();
+    }
+  }
+  state.counters["states"] = static_cast<double>(filter.x().size());
+}
+BENCHMARK(BM_FilterVideoEpoch)->Unit(benchmark::kMicrosecond);
 
 }  // namespace
 
