@@ -1068,9 +1068,44 @@ const CornerDetection* Detection::find(RunwayCorner c) const {
   return nullptr;
 }
 
+namespace {
+
+/// Any decoded photograph as the 8-bit grey or BGR image the detector
+/// reads: 16-bit scaled to 8 bits (float taken as [0, 1]), BGRA without its
+/// alpha, other channel counts by their first channel.
+cv::Mat eightBitImage(const cv::Mat& input) {
+  cv::Mat m = input;
+  if (m.depth() != CV_8U) {
+    double scale = 1.0;
+    switch (m.depth()) {
+      case CV_16U: scale = 255.0 / 65535.0; break;
+      case CV_16S: scale = 255.0 / 32767.0; break;
+      case CV_32F:
+      case CV_64F: scale = 255.0; break;
+      default: break;
+    }
+    cv::Mat converted;
+    m.convertTo(converted, CV_8U, scale);  // saturates
+    m = converted;
+  }
+  if (m.channels() == 4) {
+    cv::Mat bgr;
+    cv::cvtColor(m, bgr, cv::COLOR_BGRA2BGR);
+    return bgr;
+  }
+  if (m.channels() != 1 && m.channels() != 3) {
+    cv::Mat first;
+    cv::extractChannel(m, first, 0);
+    return first;
+  }
+  return m;
+}
+
+}  // namespace
+
 RunwayDetector::RunwayDetector(DetectorParams params) : params_(params) { validate(params_); }
 
-Detection RunwayDetector::detect(const cv::Mat& image, const std::vector<CornerPrior>& priors) const {
+Detection RunwayDetector::detect(const cv::Mat& input, const std::vector<CornerPrior>& priors) const {
   const auto t_start = std::chrono::steady_clock::now();
   const DetectorParams& p = params_;
   Detection out;
@@ -1080,8 +1115,8 @@ Detection RunwayDetector::detect(const cv::Mat& image, const std::vector<CornerP
     out.time_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t_start).count();
     return out;
   };
-  if (image.empty() || image.depth() != CV_8U || (image.channels() != 1 && image.channels() != 3))
-    throw std::invalid_argument("detect: expected an 8-bit grey or BGR image");
+  if (input.empty()) throw std::invalid_argument("detect: empty image");
+  const cv::Mat image = eightBitImage(input);
   const int width = image.cols, height = image.rows;
 
   // Search region.

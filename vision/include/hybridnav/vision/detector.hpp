@@ -158,7 +158,10 @@ class RunwayDetector {
   explicit RunwayDetector(DetectorParams params = {});
   const DetectorParams& params() const { return params_; }
   /// Detects in an 8-bit BGR (or grey) image; a BGR image whose channels are
-  /// all equal (a grey photograph read as colour) is treated as grey. With priors, tracking mode:
+  /// all equal (a grey photograph read as colour) is treated as grey. Any
+  /// other decoded image is converted first: 16-bit scaled to 8 bits, BGRA
+  /// without its alpha, other channel counts by their first channel; only an
+  /// empty image throws (std::invalid_argument). With priors, tracking mode:
   /// the search is limited to a region around them and the runway whose
   /// corners are nearest to them is chosen.
   Detection detect(const cv::Mat& image, const std::vector<CornerPrior>& priors = {}) const;
