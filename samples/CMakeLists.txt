@@ -14,6 +14,7 @@ add_library(hybridnav_app
   app/src/plots.cpp
   app/src/detector_params.cpp
   app/src/eval_command.cpp
+  app/src/photo_labels.cpp
   app/src/detect_command.cpp
   app/src/export_command.cpp
   app/src/run_checks.cpp

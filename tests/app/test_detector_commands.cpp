@@ -11,6 +11,7 @@
 #include <sstream>
 #include <string>
 
+#include "command_capture.hpp"
 #include "hybridnav/app/commands.hpp"
 #include "hybridnav/app/config.hpp"
 #include "hybridnav/app/detector_commands.hpp"
@@ -23,29 +24,9 @@ namespace fs = std::filesystem;
 
 namespace {
 
-struct Captured {
-  int code = 0;
-  std::string out, err;
-};
-
-/// Runs a subcommand with std::cout and std::cerr captured.
+using hybridnav::test::Captured;
 Captured run(const std::string& command, const std::vector<std::string>& args) {
-  std::ostringstream out, err;
-  auto* old_out = std::cout.rdbuf(out.rdbuf());
-  auto* old_err = std::cerr.rdbuf(err.rdbuf());
-  Captured c;
-  try {
-    c.code = runCommand(command, args);
-  } catch (...) {
-    std::cout.rdbuf(old_out);
-    std::cerr.rdbuf(old_err);
-    throw;
-  }
-  std::cout.rdbuf(old_out);
-  std::cerr.rdbuf(old_err);
-  c.out = out.str();
-  c.err = err.str();
-  return c;
+  return hybridnav::test::runCaptured(command, args);
 }
 
 bool oneLine(const std::string& s) {

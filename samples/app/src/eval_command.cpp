@@ -2,12 +2,14 @@
 #include <yaml-cpp/yaml.h>
 
 #include <algorithm>
+#include <array>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <functional>
 #include <iostream>
+#include <limits>
 #include <memory>
 #include <optional>
 #include <sstream>
@@ -20,6 +22,7 @@
 #include "hybridnav/app/detector_commands.hpp"
 #include "hybridnav/app/detector_params.hpp"
 #include "hybridnav/app/image_video.hpp"
+#include "hybridnav/app/photo_labels.hpp"
 #include "hybridnav/app/results.hpp"
 #include "hybridnav/vision/evaluation.hpp"
 
@@ -367,20 +370,328 @@ std::string evalHelp() {
          "the figures are also split by phase: approach (the threshold ahead) and past the threshold.\n";
 }
 
+
+// ------------------------------------------------------- eval-detector --images
+
+/// Chi-square gate of 2 dof at 99 %: a gross corner whose normalised squared
+/// error exceeds it would pass a filter's innovation test only if its
+/// covariance were honest; above it, the corner is a confident false fix.
+constexpr double kGateNees2dof = 9.21;
+constexpr int kReliabilityBins = 10;
+
+/// Width (px) of the end of the labelled runway a corner belongs to.
+double endWidth_px(const std::array<vision::TruthCorner, geometry::kRunwayCornerCount>& t, vision::RunwayCorner c) {
+  const bool near = c == vision::RunwayCorner::NearLeft || c == vision::RunwayCorner::NearRight;
+  const auto& a = t[static_cast<std::size_t>(near ? vision::RunwayCorner::NearLeft : vision::RunwayCorner::FarLeft)];
+  const auto& b = t[static_cast<std::size_t>(near ? vision::RunwayCorner::NearRight : vision::RunwayCorner::FarRight)];
+  return (a.uv - b.uv).norm();
+}
+
+struct PhotoCorner {
+  std::string image;
+  vision::MatchedCorner m;
+  double width_px = 0.0;
+  double error_pct = std::numeric_limits<double>::quiet_NaN();  ///< of the corner's end width
+};
+
+std::string csvNumber(double v) { return std::isfinite(v) ? jsonNumber(v) : "nan"; }
+
+struct ReliabilityRow {
+  double lo = 0.0, hi = 0.0;
+  long corners = 0, gross = 0, confident_false = 0;
+  double rms_px = std::numeric_limits<double>::quiet_NaN(), rms_pct = std::numeric_limits<double>::quiet_NaN(),
+         p95_pct = std::numeric_limits<double>::quiet_NaN(), nees_per_dof = std::numeric_limits<double>::quiet_NaN();
+};
+
+/// The reliability curve: the matched corners by reported confidence, in
+/// kReliabilityBins equal bins over [0, 1]; what a confidence promises is
+/// read off the error of the corners that reported it.
+std::vector<ReliabilityRow> reliabilityCurve(const std::vector<PhotoCorner>& corners, double gross_px) {
+  std::vector<ReliabilityRow> rows(kReliabilityBins);
+  std::vector<std::vector<const PhotoCorner*>> in(kReliabilityBins);
+  for (const auto& c : corners) {
+    if (!std::isfinite(c.m.error_px)) continue;
+    const int b = std::clamp(static_cast<int>(c.m.detection.confidence * kReliabilityBins), 0, kReliabilityBins - 1);
+    in[static_cast<std::size_t>(b)].push_back(&c);
+  }
+  for (int b = 0; b < kReliabilityBins; ++b) {
+    ReliabilityRow& r = rows[static_cast<std::size_t>(b)];
+    r.lo = static_cast<double>(b) / kReliabilityBins;
+    r.hi = static_cast<double>(b + 1) / kReliabilityBins;
+    const auto& cs = in[static_cast<std::size_t>(b)];
+    r.corners = static_cast<long>(cs.size());
+    if (cs.empty()) continue;
+    double e2 = 0.0, p2 = 0.0, nees = 0.0;
+    std::vector<double> pct;
+    for (const auto* c : cs) {
+      e2 += c->m.error_px * c->m.error_px;
+      p2 += c->error_pct * c->error_pct;
+      pct.push_back(c->error_pct);
+      nees += c->m.nees;
+      if (c->m.error_px > gross_px) {
+        ++r.gross;
+        if (!(c->m.nees <= kGateNees2dof)) ++r.confident_false;
+      }
+    }
+    const double n = static_cast<double>(cs.size());
+    r.rms_px = std::sqrt(e2 / n);
+    r.rms_pct = std::sqrt(p2 / n);
+    r.p95_pct = vision::quantile(pct, 0.95);
+    r.nees_per_dof = nees / n / 2.0;
+  }
+  return rows;
+}
+
+struct PhotoRun {
+  std::vector<vision::EvaluatedFrame> frames;
+  std::vector<std::string> images;  ///< per frame
+  std::vector<std::pair<std::string, std::string>> skipped;  ///< image, why
+};
+
+/// Runs the detector (cold) on every labelled image. An image that cannot
+/// be decoded is skipped and counted; a label outside its decoded image is
+/// the label file's fault (ConfigError naming its entry).
+PhotoRun runOnPhotographs(const std::string& images_dir, const std::vector<PhotoLabel>& labels,
+                          const vision::RunwayDetector& detector, const std::function<void(double)>& progress) {
+  PhotoRun run;
+  for (const auto& l : labels) {
+    const fs::path path = fs::path(images_dir) / l.image;
+    std::error_code ec;
+    if (!fs::is_regular_file(path, ec))
+      throw ConfigError(l.entry + ": image '" + l.image + "' is not in " + images_dir);
+  }
+  for (std::size_t i = 0; i < labels.size(); ++i) {
+    const PhotoLabel& l = labels[i];
+    const std::string path = (fs::path(images_dir) / l.image).string();
+    cv::Mat image;
+    try {
+      image = vision::readImage(path);
+    } catch (const vision::ImageFileError& e) {
+      run.skipped.emplace_back(l.image, e.what());
+      continue;
+    }
+    PhotoLabel decoded = l;
+    decoded.width_px = image.cols;
+    decoded.height_px = image.rows;
+    vision::EvaluatedFrame f;
+    f.frame = static_cast<long>(i);
+    for (int c = 0; c < geometry::kRunwayCornerCount; ++c) {
+      auto& t = f.truth[static_cast<std::size_t>(c)];
+      t.present = true;
+      t.visible = l.has_runway;
+      t.uv = l.has_runway ? l.corners[static_cast<std::size_t>(c)] : Eigen::Vector2d::Constant(std::nan(""));
+      if (l.has_runway) {
+        const Eigen::Vector2d& p = t.uv;
+        if (p.x() < -0.5 || p.y() < -0.5 || p.x() > image.cols - 0.5 || p.y() > image.rows - 0.5)
+          throw ConfigError(l.entry + ": " + geometry::cornerName(static_cast<vision::RunwayCorner>(c)) +
+                            " is outside the " + std::to_string(image.cols) + " x " + std::to_string(image.rows) +
+                            " px image " + l.image + " (accepted 0 to width, 0 to height)");
+      }
+    }
+    const vision::Detection d = detector.detect(image);
+    f.result.corners = d.corners;
+    f.result.time_ms = d.time_ms;
+    run.frames.push_back(f);
+    run.images.push_back(l.image);
+    if (progress) progress(static_cast<double>(i + 1) / static_cast<double>(labels.size()));
+  }
+  return run;
+}
+
+std::string photoEvalHelp() {
+  return "usage: hybridnav eval-detector --images DIR --labels F --out DIR2 [--params F] [--quiet]\n"
+         "Runs the runway corner detector (cold) on labelled photographs and compares each reported corner\n"
+         "with the labelled one of the same name.\n"
+         "  --images DIR  folder of the images (PNG or JPEG) the labels name\n"
+         "  --labels F    LabelMe JSON (a polygon labelled \"runway\" of 4 points; a file without one labels an\n"
+         "                image without a runway), a folder of LabelMe files, or a LARD CSV (';'-separated,\n"
+         "                columns image, width, height, x_A, y_A ... x_D, y_D); the two lowest points are\n"
+         "                the near end; coordinates from the top-left pixel's corner (docs/detector.md,\n"
+         "                \"Photographs\")\n"
+         "Writes detector_summary.json, report.md, detections.csv (one row per reported corner, with its\n"
+         "error in px and in percent of its end's width in the image), reliability.csv (error against\n"
+         "reported confidence, 10 bins), skipped.csv (images that could not be decoded) and plots/.\n"
+         "A label naming an image not in DIR, a polygon without 4 points or a point outside its image is an\n"
+         "error (exit 2) naming the file and entry; an image that cannot be decoded is skipped and counted.\n";
+}
+
+int evalPhotographs(const std::string& images_dir, const std::string& labels_path, const std::string& out,
+                    const std::string& params_file, bool quiet, const std::vector<std::string>& args) {
+  std::error_code ec;
+  if (!fs::is_directory(images_dir, ec)) throw ConfigError("--images " + images_dir + ": not a folder");
+  RunInfo info;
+  info.frames_dir = images_dir;
+  info.params_file = params_file.empty() ? defaultDetectorParamsPath() : params_file;
+  info.params = loadDetectorParams(info.params_file);
+  const std::vector<PhotoLabel> labels = readPhotoLabels(labels_path);
+  ResultDir dir(out);
+  const auto started = std::chrono::steady_clock::now();
+  const PhotoRun run =
+      runOnPhotographs(images_dir, labels, vision::RunwayDetector(info.params), progressPrinter("eval-detector", quiet));
+  const vision::StatsOptions stats;
+  const EvaluationSummary s = vision::summarize(run.frames, stats);
+  info.visibility = "photographs";
+  info.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
+
+  std::vector<PhotoCorner> corners;
+  for (std::size_t i = 0; i < run.frames.size(); ++i)
+    for (const auto& m : vision::matchedCorners({run.frames[i]}, stats)) {
+      PhotoCorner c;
+      c.image = run.images[i];
+      c.m = m;
+      c.m.frame = run.frames[i].frame;
+      if (std::isfinite(m.error_px)) {
+        c.width_px = endWidth_px(run.frames[i].truth, m.detection.corner);
+        c.error_pct = 100.0 * m.error_px / c.width_px;
+      }
+      corners.push_back(c);
+    }
+  std::vector<double> pct;
+  long confident_false = 0;
+  for (const auto& c : corners) {
+    if (std::isfinite(c.error_pct) && c.m.eligible) pct.push_back(c.error_pct);
+    if (!std::isfinite(c.m.error_px) || (c.m.error_px > stats.gross_px && !(c.m.nees <= kGateNees2dof)))
+      ++confident_false;  // a corner where no runway is, or far off and over-confident
+  }
+  double pct2 = 0.0;
+  for (double v : pct) pct2 += v * v;
+  const double rms_pct = pct.empty() ? std::nan("") : std::sqrt(pct2 / static_cast<double>(pct.size()));
+  const double p95_pct = vision::quantile(pct, 0.95);
+  const double max_pct = pct.empty() ? std::nan("") : *std::max_element(pct.begin(), pct.end());
+  const auto curve = reliabilityCurve(corners, stats.gross_px);
+
+  // detections.csv, reliability.csv, skipped.csv
+  {
+    std::ostringstream o;
+    o << "image,corner,u_px,v_px,cov_uu,cov_uv,cov_vv,confidence,gt_u_px,gt_v_px,error_px,end_width_px,error_pct,"
+         "eligible,nees\n";
+    for (const auto& c : corners) {
+      const auto& d = c.m.detection;
+      o << c.image << "," << geometry::cornerName(d.corner) << "," << fixed(d.uv.x(), 4) << "," << fixed(d.uv.y(), 4)
+        << "," << jsonNumber(d.cov_px2(0, 0)) << "," << jsonNumber(d.cov_px2(0, 1)) << ","
+        << jsonNumber(d.cov_px2(1, 1)) << "," << fixed(d.confidence, 4) << ","
+        << (std::isfinite(c.m.truth.uv.x()) ? fixed(c.m.truth.uv.x(), 4) : "nan") << ","
+        << (std::isfinite(c.m.truth.uv.y()) ? fixed(c.m.truth.uv.y(), 4) : "nan") << ","
+        << (std::isfinite(c.m.error_px) ? fixed(c.m.error_px, 4) : "nan") << ","
+        << (std::isfinite(c.m.error_px) ? fixed(c.width_px, 3) : "nan") << ","
+        << (std::isfinite(c.error_pct) ? fixed(c.error_pct, 4) : "nan") << "," << (c.m.eligible ? 1 : 0) << ","
+        << (std::isfinite(c.m.nees) ? jsonNumber(c.m.nees) : "nan") << "\n";
+    }
+    writeTextFile(dir.file("detections.csv"), o.str());
+  }
+  {
+    std::ostringstream o;
+    o << "confidence_from,confidence_to,corners,rms_px,rms_pct,p95_pct,gross,gross_rate,confident_false,nees_per_dof\n";
+    for (const auto& r : curve)
+      o << fixed(r.lo, 1) << "," << fixed(r.hi, 1) << "," << r.corners << "," << csvNumber(r.rms_px) << ","
+        << csvNumber(r.rms_pct) << "," << csvNumber(r.p95_pct) << "," << r.gross << ","
+        << csvNumber(r.corners > 0 ? static_cast<double>(r.gross) / static_cast<double>(r.corners) : std::nan(""))
+        << "," << r.confident_false << "," << csvNumber(r.nees_per_dof) << "\n";
+    writeTextFile(dir.file("reliability.csv"), o.str());
+  }
+  {
+    std::ostringstream o;
+    o << "image,reason\n";
+    for (const auto& [image, why] : run.skipped) {
+      std::string reason = why;
+      std::replace(reason.begin(), reason.end(), ',', ';');
+      o << image << "," << reason << "\n";
+    }
+    writeTextFile(dir.file("skipped.csv"), o.str());
+  }
+  const ErrorStats& a = s.overall;
+  std::ostringstream js;
+  js << "{\"images\": " << labels.size() << ", \"evaluated\": " << run.frames.size()
+     << ", \"skipped\": " << run.skipped.size() << ", \"corners_visible\": " << s.corners_visible
+     << ", \"corners_eligible\": " << s.corners_eligible << ", \"detection_rate\": " << jsonNumber(a.detection_rate)
+     << ", \"rms_px\": " << jsonNumber(a.rms_px) << ", \"p95_px\": " << jsonNumber(a.p95_px)
+     << ", \"max_px\": " << jsonNumber(a.max_px) << ", \"gross_rate\": " << jsonNumber(a.gross_rate)
+     << ", \"nees_per_dof\": " << jsonNumber(a.nees_per_dof) << ", \"nees_per_dof_all\": " << jsonNumber(a.nees_per_dof_all)
+     << ",\n \"rms_pct\": " << jsonNumber(rms_pct) << ", \"p95_pct\": " << jsonNumber(p95_pct)
+     << ", \"max_pct\": " << jsonNumber(max_pct) << ", \"confident_false_fixes\": " << confident_false
+     << ", \"frames_without_runway\": " << s.frames_without_runway
+     << ", \"false_detection_frames\": " << s.false_detection_frames << ",\n \"all_visible\": " << statsJson(s.all_visible)
+     << ",\n \"time_ms_mean\": " << jsonNumber(s.time_ms_mean) << ", \"time_ms_max\": " << jsonNumber(s.time_ms_max)
+     << ", \"gross_px\": " << jsonNumber(stats.gross_px) << ", \"min_width_px\": " << jsonNumber(stats.min_width_px)
+     << ", \"gate_nees\": " << jsonNumber(kGateNees2dof) << ", \"images_dir\": \"" << jsonEscape(images_dir)
+     << "\", \"labels\": \"" << jsonEscape(labels_path) << "\", \"params_file\": \"" << jsonEscape(info.params_file)
+     << "\", \"params\": " << paramsJson(info.params) << "}\n";
+  writeTextFile(dir.file("detector_summary.json"), js.str());
+
+  std::ostringstream md;
+  md << "# Runway detector on labelled photographs\n\n`" << commandLine("eval-detector", args) << "`\n\n"
+     << "- images: `" << images_dir << "`, labels `" << labels_path << "`: " << labels.size() << " labelled, "
+     << run.frames.size() << " evaluated, " << run.skipped.size() << " skipped (not decodable, skipped.csv)\n"
+     << "- parameters: `" << info.params_file << "`; eligible corners: the labelled runway at least "
+     << fixed(stats.min_width_px, 0) << " px wide: " << s.corners_eligible << " of " << s.corners_visible << "\n"
+     << "- error in percent: of the width in the image of the corner's own end (resolution-independent)\n"
+     << "- confident false fix: a corner reported where no runway is labelled, or more than "
+     << fixed(stats.gross_px, 0) << " px off with e^T cov^-1 e above " << fixed(kGateNees2dof, 2)
+     << " (chi-square, 2 dof, 99 %: a filter's gate would let it through)\n\n"
+     << kStatsHeader << statsRow("eligible corners", a) << statsRow("all labelled corners", s.all_visible) << "\n"
+     << "| error in percent of the end's width | RMS | p95 | max |\n|---|---:|---:|---:|\n| eligible corners | "
+     << fixed(rms_pct, 2) << " % | " << fixed(p95_pct, 2) << " % | " << fixed(max_pct, 2) << " % |\n\n"
+     << "- images without a runway: " << s.frames_without_runway << ", with a (false) detection: "
+     << s.false_detection_frames << "; confident false fixes: " << confident_false << "\n"
+     << "- detection time per image: mean " << fixed(s.time_ms_mean, 1) << " ms, max " << fixed(s.time_ms_max, 1)
+     << " ms (decoding excluded); wall " << fixed(info.wall_s, 1) << " s\n\n"
+     << "## Reliability (error against reported confidence, reliability.csv)\n\n"
+     << "| confidence | corners | RMS (px) | RMS (%) | p95 (%) | gross | confident false | NEES/dof |\n"
+     << "|---|---:|---:|---:|---:|---:|---:|---:|\n";
+  for (const auto& r : curve)
+    if (r.corners > 0)
+      md << "| " << fixed(r.lo, 1) << "-" << fixed(r.hi, 1) << " | " << r.corners << " | " << fixed(r.rms_px, 3)
+         << " | " << fixed(r.rms_pct, 2) << " | " << fixed(r.p95_pct, 2) << " | " << r.gross << " | "
+         << r.confident_false << " | " << fixed(r.nees_per_dof, 2) << " |\n";
+#if HYBRIDNAV_HAVE_RENDER
+  md << drawFigures(dir.file("plots"), quiet, [&](auto& draw) {
+    render::PlotSpec spec;
+    spec.title = "corner error against reported confidence";
+    spec.x_label = "reported confidence";
+    spec.y_label = "error (% of the end's width)";
+    std::vector<double> x, y;
+    for (const auto& c : corners)
+      if (std::isfinite(c.error_pct)) x.push_back(c.m.detection.confidence), y.push_back(c.error_pct);
+    if (x.empty()) throw std::runtime_error("no matched corner to plot");
+    spec.series.push_back({"reported corners", x, y, {0.1f, 0.3f, 0.8f}, 3.0f, render::SeriesStyle::Points});
+    spec.axes_from_zero = true;
+    draw(spec, "reliability.png", "Error of each reported corner against its reported confidence.");
+  });
+#endif
+  writeTextFile(dir.file("report.md"), md.str());
+  writeDetectorParams(dir.file("params_used.yaml"), info.params, "Detector parameters used by eval-detector");
+  dir.commit("eval-detector");
+  if (!quiet)
+    std::fprintf(stderr,
+                 "eval-detector: %zu images (%zu skipped): detection %.2f %%, RMS %.3f px (%.2f %% of the width), "
+                 "confident false fixes %ld; wrote %s\n",
+                 labels.size(), run.skipped.size(), 100.0 * a.detection_rate, a.rms_px, rms_pct, confident_false,
+                 dir.finalPath().c_str());
+  return 0;
+}
+
 }  // namespace
 
 int evalDetectorCommand(const std::vector<std::string>& args) {
-  std::string frames, out, params_file, mode = "cold";
+  std::string frames, out, params_file, mode = "cold", images, labels;
   double track_sigma = 3.0;
   long threads = 0;
   bool quiet = false;
   Arguments a;
   a.text("--frames", &frames).text("--out", &out).text("--params", &params_file).text("--mode", &mode);
+  a.text("--images", &images).text("--labels", &labels);
   a.number("--track-sigma", 0.01, 1000.0, &track_sigma).integer("--threads", 0, 256, &threads).flag("--quiet", &quiet);
   a.parse(args);
   if (a.help()) {
-    std::cout << evalHelp();
+    std::cout << evalHelp() << "\n" << photoEvalHelp();
     return 0;
+  }
+  if (!images.empty() || !labels.empty()) {
+    if (!frames.empty()) throw ConfigError("eval-detector: --frames and --images exclude each other (see --help)");
+    if (images.empty() || labels.empty())
+      throw ConfigError("eval-detector: --images DIR and --labels F go together (see --help)");
+    if (out.empty()) throw ConfigError("eval-detector: --out DIR is required (see --help)");
+    return evalPhotographs(images, labels, out, params_file, quiet, args);
   }
   if (frames.empty()) throw ConfigError("eval-detector: --frames DIR is required (see --help)");
   if (out.empty()) throw ConfigError("eval-detector: --out DIR is required (see --help)");
