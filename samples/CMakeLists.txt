@@ -53,3 +53,9 @@ add_custom_target(hybridnav_version
 add_dependencies(hybridnav hybridnav_version)
 target_include_directories(hybridnav PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)
 install(TARGETS hybridnav RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+
+# A labelled photograph set (JPEG, LabelMe, LARD CSV) from a rendered
+# sequence, for eval-detector --images (docs/detector.md, "Photographs").
+add_executable(hybridnav_photo_set tools/photo_set.cpp)
+target_link_libraries(hybridnav_photo_set PRIVATE hybridnav::vision opencv_imgcodecs)
+hybridnav_target_defaults(hybridnav_photo_set)
