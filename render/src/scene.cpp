@@ -43,6 +43,26 @@ std::uint8_t toByte(double v) {
   return static_cast<std::uint8_t>(std::clamp(v, 0.0, 1.0) * 255.0 + 0.5);
 }
 
+/// A texel of the green textures in another ground cover: the cover's own
+/// colour times the texel's brightness relative to the green mean (so the
+/// patterns, hedges and noise remain), linear RGB.
+std::array<double, 3> covered(GroundCover cover, const std::array<double, 3>& green) {
+  if (cover == GroundCover::Green) return green;
+  static constexpr double kGreenMean = (0.36 + 0.43 + 0.24) / 3.0;
+  const double s = (green[0] + green[1] + green[2]) / 3.0 / kGreenMean;
+  std::array<double, 3> base{};
+  double contrast = 1.0;  // how much of the texel variation the cover keeps
+  switch (cover) {
+    case GroundCover::Dry: base = {0.56, 0.50, 0.33}; break;
+    case GroundCover::Soil: base = {0.40, 0.33, 0.25}; break;
+    case GroundCover::Snow: base = {0.86, 0.88, 0.91}, contrast = 0.4; break;
+    case GroundCover::Wet: base = {0.17, 0.24, 0.13}; break;
+    case GroundCover::Green: break;
+  }
+  const double k = 1.0 + contrast * (s - 1.0);
+  return {base[0] * k, base[1] * k, base[2] * k};
+}
+
 /// A size x size RGB texture whose texel (x, y) is texel(x, y), linear RGB in [0, 1].
 template <class TexelFn>
 Texture makeTexture(int size, TexelFn texel) {
@@ -61,7 +81,7 @@ Texture makeTexture(int size, TexelFn texel) {
 
 /// Fields: jittered-grid Voronoi patches in a palette of crops, meadows and
 /// bare soil, with texel noise. Periodic, so it repeats seamlessly.
-Texture fieldsTexture(std::uint32_t seed, int size, int cells) {
+Texture fieldsTexture(std::uint32_t seed, int size, int cells, GroundCover cover) {
   static const Color palette[] = {{0.36f, 0.45f, 0.22f}, {0.42f, 0.50f, 0.26f}, {0.30f, 0.40f, 0.20f},
                                   {0.55f, 0.52f, 0.33f}, {0.62f, 0.57f, 0.38f}, {0.47f, 0.40f, 0.29f},
                                   {0.38f, 0.44f, 0.25f}, {0.50f, 0.55f, 0.30f}, {0.33f, 0.36f, 0.22f}};
@@ -98,13 +118,12 @@ Texture fieldsTexture(std::uint32_t seed, int size, int cells) {
     const double furrow = 1.0 + 0.05 * std::sin((x * std::cos(angle) + y * std::sin(angle)) * 1.3);
     const double noise = 0.92 + 0.16 * valueNoise(seed + 3U, x / 3.0, y / 3.0, size / 3 > 0 ? size / 3 : 1);
     const double s = hedge * furrow * noise;
-    return std::array<double, 3>{static_cast<double>(c.r) * s, static_cast<double>(c.g) * s,
-                                 static_cast<double>(c.b) * s};
+    return covered(cover, {static_cast<double>(c.r) * s, static_cast<double>(c.g) * s, static_cast<double>(c.b) * s});
   });
 }
 
 /// Mown airport grass: low-frequency patches and mowing strips, fine noise.
-Texture grassTexture(std::uint32_t seed, int size) {
+Texture grassTexture(std::uint32_t seed, int size, GroundCover cover) {
   return makeTexture(size, [&](int x, int y) {
     const double low = valueNoise(seed, x / 64.0, y / 64.0, size / 64);
     const double mid = valueNoise(seed + 1U, x / 8.0, y / 8.0, size / 8);
@@ -113,7 +132,7 @@ Texture grassTexture(std::uint32_t seed, int size) {
     const double s = (0.78 + 0.30 * low) * (0.92 + 0.12 * mid) * (0.94 + 0.12 * fine) * strip;
     // Dry patches shift the hue towards straw.
     const double dry = std::clamp(2.5 * (valueNoise(seed + 4U, x / 128.0, y / 128.0, size / 128) - 0.55), 0.0, 1.0);
-    return std::array<double, 3>{(0.36 + 0.14 * dry) * s, (0.43 + 0.04 * dry) * s, (0.24 + 0.04 * dry) * s};
+    return covered(cover, {(0.36 + 0.14 * dry) * s, (0.43 + 0.04 * dry) * s, (0.24 + 0.04 * dry) * s});
   });
 }
 
@@ -247,6 +266,23 @@ Surface& ensure(Scene& scene, const std::string& name, Layer layer, Color color)
 
 }  // namespace
 
+std::optional<GroundCover> parseGroundCover(const std::string& text) {
+  for (GroundCover c : {GroundCover::Green, GroundCover::Dry, GroundCover::Soil, GroundCover::Snow, GroundCover::Wet})
+    if (text == groundCoverName(c)) return c;
+  return std::nullopt;
+}
+
+const char* groundCoverName(GroundCover cover) {
+  switch (cover) {
+    case GroundCover::Green: return "green";
+    case GroundCover::Dry: return "dry";
+    case GroundCover::Soil: return "soil";
+    case GroundCover::Snow: return "snow";
+    case GroundCover::Wet: return "wet";
+  }
+  return "green";
+}
+
 void Surface::addPolygon(const std::vector<Eigen::Vector3d>& points_l) {
   if (points_l.size() < 3) return;
   const int base = static_cast<int>(vertices_l.size());
@@ -341,7 +377,7 @@ Scene buildAirportScene(const AirportSpec& spec) {
 
   // Outer fields: a grid denser near the airport, texture repeating every 6 km,
   // with a hole under the airport grass (less overdraw for llvmpipe).
-  scene.textures.push_back(fieldsTexture(spec.seed, 1024, 24));
+  scene.textures.push_back(fieldsTexture(spec.seed, 1024, 24, spec.world.ground_cover));
   Surface& fields = scene.add("fields", Layer::Fields, {1.0f, 1.0f, 1.0f});
   fields.texture = 0;
   constexpr int kGrid = 48;
@@ -369,7 +405,7 @@ Scene buildAirportScene(const AirportSpec& spec) {
 
   // Airport grass: the rectangle around all runways (in the first runway's
   // axes) with a 250 m margin, 64 m texture tiles.
-  scene.textures.push_back(grassTexture(spec.seed + 100U, 512));
+  scene.textures.push_back(grassTexture(spec.seed + 100U, 512, spec.world.ground_cover));
   Surface& grass = scene.add("airport grass", Layer::Grass, {1.0f, 1.0f, 1.0f});
   grass.texture = 1;
   {
@@ -410,6 +446,36 @@ Scene buildAirportScene(const AirportSpec& spec) {
     addRunwayMarkings(scene, r);
   }
   Surface& yellow = ensure(scene, "taxiway markings", Layer::Markings, {0.85f, 0.70f, 0.15f});
+  if (spec.world.shoulder_m > 0.0 || spec.world.blast_pad_m > 0.0) {
+    Surface& light = scene.add("shoulders and blast pads", Layer::Pavement, {0.42f, 0.41f, 0.40f});
+    light.texture = 2;
+    auto lightQuad = [&](const std::vector<Eigen::Vector3d>& pts) {
+      light.addPolygon(pts);
+      for (const auto& p : pts) light.tex_coords.emplace_back(p.x() / kAsphaltTile_m, p.y() / kAsphaltTile_m);
+    };
+    for (const auto& r : spec.runways) {
+      const Eigen::Vector3d d = r.direction(), side = r.right();
+      const double half = 0.5 * r.width_m, pad = spec.world.blast_pad_m, sh = spec.world.shoulder_m;
+      auto at = [&](double s_m, double l_m) { return Eigen::Vector3d(r.threshold_l + s_m * d + l_m * side); };
+      const double length = r.length_m();
+      if (sh > 0.0)
+        for (int k = -1; k <= 1; k += 2) {
+          const double l0 = k * half, l1 = k * (half + sh);
+          lightQuad({at(-pad, l0), at(length + pad, l0), at(length + pad, l1), at(-pad, l1)});
+        }
+      if (pad > 0.0) {
+        lightQuad({at(-pad, -half), at(0.0, -half), at(0.0, half), at(-pad, half)});
+        lightQuad({at(length, -half), at(length + pad, -half), at(length + pad, half), at(length, half)});
+        // Chevrons pointing to the threshold, 0.9 m wide, every 30 m (figure 7-1).
+        for (double s0 = -pad + 15.0; s0 < -10.0; s0 += 30.0)
+          for (int k = -1; k <= 1; k += 2) {
+            const Eigen::Vector3d a = at(s0, 0.0), b = at(s0 - 0.5 * half, k * (half - 1.5));
+            const Eigen::Vector3d w = d * 0.9;
+            yellow.addQuad(a, b, b + w, a + w);
+          }
+      }
+    }
+  }
   auto concreteQuad = [&](const std::vector<Eigen::Vector3d>& pts) {
     concrete.addPolygon(pts);
     for (const auto& p : pts) concrete.tex_coords.emplace_back(p.x() / kAsphaltTile_m, p.y() / kAsphaltTile_m);

@@ -49,6 +49,18 @@ TEST_CASE("render.* keys: defaults change nothing, RVR by category or metres, ba
                     Catch::Contains("render.noise_sigma_dn"));
   CHECK_THROWS_WITH(app::loadScenario(kApproach, {"render.fog_color=[2,0,0]"}), Catch::Contains("render.fog_color"));
   CHECK_THROWS_WITH(app::loadScenario(kApproach, {"render.fogg=1"}), Catch::Contains("render.fogg"));
+  // The world around the runways: today's by default.
+  CHECK(defaults.ground_cover == "green");
+  CHECK(defaults.shoulder_m == 0.0);
+  CHECK(defaults.blast_pad_m == 0.0);
+  const auto world = app::loadScenario(kApproach, {"render.ground_cover=snow", "render.shoulder_m=7.5",
+                                                   "render.blast_pad_m=120"}).render;
+  CHECK(world.ground_cover == "snow");
+  CHECK(world.shoulder_m == 7.5);
+  CHECK(world.blast_pad_m == 120.0);
+  CHECK_THROWS_WITH(app::loadScenario(kApproach, {"render.ground_cover=sand"}),
+                    Catch::Contains("render.ground_cover") && Catch::Contains("dry"));
+  CHECK_THROWS_WITH(app::loadScenario(kApproach, {"render.blast_pad_m=-5"}), Catch::Contains("render.blast_pad_m"));
 }
 
 TEST_CASE("run puts its figures in plots/ and report.md shows them", "[app][commands][render]") {

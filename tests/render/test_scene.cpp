@@ -1,4 +1,5 @@
 // Scene construction and ground-truth conventions.
+#include <algorithm>
 #include <catch2/catch.hpp>
 
 #include "hybridnav/geometry/camera.hpp"
@@ -115,4 +116,45 @@ TEST_CASE("a building between the camera and a corner hides it", "[render][scene
   CHECK(p[1].visible);
   const auto without = render::projectLandmarks(k, pose, render::thresholdCorners(r));
   CHECK(without[0].visible);
+}
+
+TEST_CASE("the world around the runways: ground cover, shoulders and blast pads; defaults unchanged",
+          "[render][scene]") {
+  for (const char* name : {"green", "dry", "soil", "snow", "wet"}) {
+    const auto cover = render::parseGroundCover(name);
+    REQUIRE(cover);
+    CHECK(std::string(render::groundCoverName(*cover)) == name);
+  }
+  CHECK_FALSE(render::parseGroundCover("sand"));
+  render::AirportSpec spec;
+  spec.runways.push_back(runway(0.0));
+  const render::Scene green = render::buildAirportScene(spec);
+  // Mean texel of the fields (texture 0) and the airport grass (1), RGB.
+  auto mean = [](const render::Texture& t) {
+    double m[3] = {0, 0, 0};
+    for (std::size_t i = 0; i < t.rgb.size(); ++i) m[i % 3] += t.rgb[i];
+    const double n = static_cast<double>(t.rgb.size() / 3);
+    return std::array<double, 3>{m[0] / n, m[1] / n, m[2] / n};
+  };
+  const auto g = mean(green.textures[1]);
+  CHECK(g[1] > g[2] + 20.0);  // green: the vegetation index 2 (G - B) reads it
+  spec.world.ground_cover = render::GroundCover::Snow;
+  const render::Scene snow = render::buildAirportScene(spec);
+  for (int t : {0, 1}) {
+    const auto s = mean(snow.textures[static_cast<std::size_t>(t)]);
+    CHECK(s[0] > 200.0);
+    CHECK(s[2] >= s[1]);  // no vegetation index left
+  }
+  spec.world.ground_cover = render::GroundCover::Dry;
+  const auto d = mean(render::buildAirportScene(spec).textures[1]);
+  CHECK(d[0] > d[1]);  // straw: red above green
+  // No shoulders or pads by default; with them, one more pavement surface.
+  auto named = [](const render::Scene& s) {
+    return std::count_if(s.surfaces.begin(), s.surfaces.end(),
+                         [](const render::Surface& x) { return x.name == "shoulders and blast pads"; });
+  };
+  CHECK(named(green) == 0);
+  spec.world.blast_pad_m = 120.0;
+  spec.world.shoulder_m = 7.5;
+  CHECK(named(render::buildAirportScene(spec)) == 1);
 }

@@ -82,7 +82,9 @@ std::string renderHelp() {
          "                    depth buffer, contrast times exp(-ln(20) range / RVR), Koschmieder),\n"
          "                    render.fog_color=[r,g,b] (0-1), render.exposure_ev (stops), render.blur_sigma_px,\n"
          "                    render.noise_sigma_dn (Gaussian, 8-bit DN), render.noise_seed (default sim.seed;\n"
-         "                    frame n draws the stream (seed, n))\n"
+         "                    frame n draws the stream (seed, n)); the world: render.ground_cover=green|dry|\n"
+         "                    soil|snow|wet, render.shoulder_m (paved shoulders, m), render.blast_pad_m (paved\n"
+         "                    area with chevrons before each threshold, m); all default to today's world\n"
          "  --out DIR         result folder (required); written as DIR.partial, renamed when complete\n"
          "  --quiet           no progress on stderr\n";
 }
@@ -156,7 +158,10 @@ int run(const RenderArgs& o) {
                       ": render needs a scenario landing on a runway of an aerodrome (trajectory.anchor: touchdown or runways)");
   const geometry::Runway& landing = trajectory_spec.runway;
   const pipeline::LocalFrame frame_l(landing);
-  const render::AirportSpec airport = pipeline::airportSpec(loaded.aerodrome, landing);
+  render::AirportSpec airport = pipeline::airportSpec(loaded.aerodrome, landing);
+  airport.world.ground_cover = *render::parseGroundCover(loaded.render.ground_cover);  // checked at load
+  airport.world.shoulder_m = loaded.render.shoulder_m;
+  airport.world.blast_pad_m = loaded.render.blast_pad_m;
   const render::RunwaySpec& landing_l = airport.runways.front();
   // The four threshold corners, then the asset's other landmarks.
   const std::vector<render::Landmark> corners = pipeline::groundTruthLandmarks(airport, loaded.aerodrome, frame_l);

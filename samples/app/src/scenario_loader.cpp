@@ -109,6 +109,9 @@ void loadRenderConditions(Config& c, std::uint64_t sim_seed, RenderConditionsSpe
   r.noise_sigma_dn = c.number("render.noise_sigma_dn", r.noise_sigma_dn, 0.0, 100.0, "DN (8-bit)");
   r.noise_seed = static_cast<std::uint64_t>(c.integer("render.noise_seed", static_cast<std::int64_t>(sim_seed), 0, kMaxSeed));
   r.multisamples = static_cast<int>(c.integer("render.msaa", r.multisamples, 0, 16));
+  r.ground_cover = c.choice("render.ground_cover", r.ground_cover, {"green", "dry", "soil", "snow", "wet"});
+  r.shoulder_m = c.number("render.shoulder_m", r.shoulder_m, 0.0, 60.0, "m");
+  r.blast_pad_m = c.number("render.blast_pad_m", r.blast_pad_m, 0.0, 400.0, "m");
 }
 
 /// wss.*: the wheel speed sensors (thesis 3.5.2, 6.2.1.3, appendix B).

@@ -15,6 +15,7 @@
 #include <array>
 #include <cstdint>
 #include <deque>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -110,6 +111,28 @@ struct RoadSpec {
   double width_m = 8.0;
 };
 
+/// Ground cover of the airport grass and the fields around it. Green (the
+/// default) is the mown grass and the crops the frames have always had; the
+/// others keep those textures' patterns and texel variation with another
+/// colour: dry (straw), soil (bare, ploughed), snow, wet (dark, saturated).
+enum class GroundCover { Green, Dry, Soil, Snow, Wet };
+/// "green", "dry", "soil", "snow", "wet"; std::nullopt otherwise.
+std::optional<GroundCover> parseGroundCover(const std::string& text);
+const char* groundCoverName(GroundCover cover);
+
+/// What surrounds the runways, beyond their geometry; the defaults draw
+/// today's world.
+struct WorldSpec {
+  GroundCover ground_cover = GroundCover::Green;
+  /// Paved shoulders either side of each runway (m; 0: none), a lighter
+  /// asphalt than the runway's (Annex 14, 3.2: 7.5 m for code letter E).
+  double shoulder_m = 0.0;
+  /// Paved blast pad before each landing threshold (m; 0: none), as wide as
+  /// the runway, a lighter asphalt with yellow chevrons (Annex 14, 7.1 and
+  /// figure 7-1, pre-threshold area markings).
+  double blast_pad_m = 0.0;
+};
+
 struct AirportSpec {
   std::vector<RunwaySpec> runways;
   std::vector<TaxiwaySpec> taxiways;
@@ -123,6 +146,7 @@ struct AirportSpec {
   double ground_half_size_m = 40000.0;  ///< extent of the outer fields
   double grass_half_size_m = 4000.0;    ///< extent of the airport grass around the runways' centre
   std::uint32_t seed = 1;               ///< for the procedural textures
+  WorldSpec world;
 };
 
 /// Runway markings per ICAO Annex 14 vol. I, 5.2 (precision approach runway):

@@ -38,6 +38,11 @@ struct RenderConditionsSpec {
   /// Multisample anti-aliasing samples per pixel (0 or 1: point sampled): a
   /// camera integrates the scene over each pixel, so 4 by default.
   int multisamples = 4;
+  /// The world around the runways (render/scene.hpp WorldSpec): render.ground_cover
+  /// (green, dry, soil, snow, wet), render.shoulder_m, render.blast_pad_m.
+  std::string ground_cover = "green";
+  double shoulder_m = 0.0;
+  double blast_pad_m = 0.0;
 };
 
 struct LoadedScenario {
