@@ -7,6 +7,7 @@ add_library(hybridnav_fusion
   src/simulation.cpp
   src/evaluation.cpp
   src/montecarlo.cpp
+  src/run_record.cpp
   src/gnss_ephemeris.cpp
   src/gnss_files.cpp
   src/gnss.cpp

@@ -22,42 +22,69 @@ MonteCarloResult runMonteCarlo(const Scenario& scenario, const Trajectory& traje
   const auto n = static_cast<std::size_t>(options.runs);
   result.runs.resize(n);
   for (std::size_t k = 0; k < n; ++k) result.seeds.push_back(scenario.seed + k);
+  SeedRunOptions seed_options;
+  seed_options.threads = options.threads;
+  seed_options.run = options.run;
+  seed_options.files_seed = scenario.seed;  // the files of the first run only
+  seed_options.stop_on_failure = true;
+  std::exception_ptr failure;
+  int finished = 0;
+  seed_options.done = [&](SeedOutcome& outcome) {
+    if (outcome.error) {
+      if (!failure) failure = outcome.error;
+      return;
+    }
+    result.runs[outcome.index] = std::move(*outcome.result);
+    if (options.progress) options.progress(++finished, options.runs);
+  };
+  runSeeds(scenario, trajectory, result.seeds, seed_options);
+  if (failure) std::rethrow_exception(failure);
+  result.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
+  return result;
+}
+
+void runSeeds(const Scenario& scenario, const Trajectory& trajectory, const std::vector<std::uint64_t>& seeds,
+              const SeedRunOptions& options) {
+  const std::size_t n = seeds.size();
+  if (n == 0) return;
   RunOptions run_options = options.run;
   run_options.progress = {};
   const unsigned hardware = std::max(1u, std::thread::hardware_concurrency());
   const unsigned threads = std::min<unsigned>(options.threads > 0 ? static_cast<unsigned>(options.threads) : hardware,
                                               static_cast<unsigned>(n));
   std::atomic<std::size_t> next{0};
-  std::atomic<int> finished{0};
-  std::mutex mutex;
-  std::exception_ptr failure;
+  std::mutex mutex;  // serialises options.done
+  std::exception_ptr stopped;
   auto worker = [&]() {
     for (std::size_t k = next++; k < n; k = next++) {
+      SeedOutcome outcome;
+      outcome.index = k;
+      outcome.seed = seeds[k];
       try {
+        if (options.before_run) options.before_run(seeds[k]);
         Scenario s = scenario;
-        s.seed = result.seeds[k];
+        s.seed = seeds[k];
         RunOptions o = run_options;
-        o.source_files = run_options.source_files && k == 0;  // the files of the first run only
-        result.runs[k] = runScenario(s, trajectory, o);
+        o.source_files = run_options.source_files && options.files_seed == seeds[k];
+        outcome.result = runScenario(s, trajectory, o);
       } catch (...) {
-        std::lock_guard<std::mutex> lock(mutex);
-        if (!failure) failure = std::current_exception();
-        next = n;  // stop handing out work
-        return;
+        outcome.error = std::current_exception();
       }
-      const int done = ++finished;
-      if (options.progress) {
-        std::lock_guard<std::mutex> lock(mutex);
-        options.progress(done, options.runs);
+      std::lock_guard<std::mutex> lock(mutex);
+      if (outcome.error && options.stop_on_failure) next = n;  // stop handing out work
+      try {
+        if (options.done) options.done(outcome);
+      } catch (...) {
+        if (!stopped) stopped = std::current_exception();
+        next = n;
+        return;
       }
     }
   };
   std::vector<std::thread> pool;
   for (unsigned i = 0; i < threads; ++i) pool.emplace_back(worker);
   for (auto& t : pool) t.join();
-  if (failure) std::rethrow_exception(failure);
-  result.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
-  return result;
+  if (stopped) std::rethrow_exception(stopped);
 }
 
 WindowStats windowStats(const Window& window, const std::vector<RunResult>& runs, double runway_bearing_rad) {

@@ -6,7 +6,9 @@
 /// over every 1 Hz sample of every run in a window, and per-epoch mean and
 /// RMS of the error across runs.
 #include <cmath>
+#include <exception>
 #include <functional>
+#include <optional>
 #include <vector>
 
 #include "hybridnav/fusion/evaluation.hpp"
@@ -31,6 +33,34 @@ struct MonteCarloResult {
 /// Runs the campaign. Exceptions of a run are rethrown after all threads stop.
 MonteCarloResult runMonteCarlo(const Scenario& scenario, const Trajectory& trajectory,
                                const MonteCarloOptions& options);
+
+/// What became of one seed of runSeeds.
+struct SeedOutcome {
+  std::size_t index = 0;  ///< in the list of seeds
+  std::uint64_t seed = 0;
+  std::optional<RunResult> result;  ///< the finished run, or
+  std::exception_ptr error;         ///< what the run threw
+};
+
+struct SeedRunOptions {
+  int threads = 0;  ///< 0: every core
+  RunOptions run;   ///< its progress callback is not used
+  /// The seed whose run keeps the sources' files (with run.source_files): a campaign's first.
+  std::optional<std::uint64_t> files_seed;
+  /// Called on the worker thread before each run with its seed; what it
+  /// throws fails that run (a test hook injects failures with it).
+  std::function<void(std::uint64_t)> before_run;
+  /// Called with each outcome as its run ends, from the worker threads one at
+  /// a time. What it throws stops the campaign: no further run starts, and
+  /// runSeeds rethrows it once the running ones have ended.
+  std::function<void(SeedOutcome&)> done;
+  bool stop_on_failure = false;  ///< a failed run stops handing out seeds
+};
+
+/// Runs the scenario once per seed (the scenario's seed replaced) on a pool
+/// of threads that take the seeds in list order.
+void runSeeds(const Scenario& scenario, const Trajectory& trajectory, const std::vector<std::uint64_t>& seeds,
+              const SeedRunOptions& options);
 
 /// Window statistics pooled over the runs (all 1 Hz samples of all runs).
 WindowStats windowStats(const Window& window, const std::vector<RunResult>& runs, double runway_bearing_rad);
