@@ -17,7 +17,9 @@ add_library(hybridnav_app
   app/src/detect_command.cpp
   app/src/export_command.cpp
   app/src/run_checks.cpp
-  app/src/replay.cpp)
+  app/src/replay.cpp
+  app/src/parallel.cpp
+  app/src/campaign.cpp)
 add_library(hybridnav::app ALIAS hybridnav_app)
 target_include_directories(hybridnav_app PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/app/include>
                                              $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
@@ -25,6 +27,18 @@ target_link_libraries(hybridnav_app PUBLIC hybridnav::fusion hybridnav::vision y
 target_compile_definitions(hybridnav_app PRIVATE HYBRIDNAV_SOURCE_ASSETS="${PROJECT_SOURCE_DIR}/assets")
 hybridnav_target_defaults(hybridnav_app)
 hybridnav_install_area(hybridnav_app app ${CMAKE_CURRENT_SOURCE_DIR}/app/include)
+# MPI (optional): montecarlo, eval-detector and tune spread over the ranks of
+# an MPI job (parallel.cpp); without it they run in one process. Only the C
+# API is used (Debian's VTK also pulls in MPI::MPI_C).
+enable_language(C)
+find_package(MPI COMPONENTS C)
+if(MPI_C_FOUND)
+  target_link_libraries(hybridnav_app PRIVATE MPI::MPI_C)
+  target_compile_definitions(hybridnav_app PRIVATE HYBRIDNAV_HAVE_MPI=1)
+else()
+  target_compile_definitions(hybridnav_app PRIVATE HYBRIDNAV_HAVE_MPI=0)
+endif()
+set(HYBRIDNAV_HAVE_MPI ${MPI_C_FOUND} PARENT_SCOPE)
 # `hybridnav render` (render_command.cpp) when the renderer is built.
 if(TARGET hybridnav::render)
   find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs)
@@ -51,4 +65,7 @@ add_custom_target(hybridnav_version
   COMMENT "hybridnav version and commit")
 add_dependencies(hybridnav hybridnav_version)
 target_include_directories(hybridnav PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)
+# Campaign records and manifests carry the version and commit (campaign.cpp).
+add_dependencies(hybridnav_app hybridnav_version)
+target_include_directories(hybridnav_app PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)
 install(TARGETS hybridnav RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

@@ -43,6 +43,9 @@ if(TARGET hybridnav::app)
       target_compile_definitions(${target} PRIVATE HYBRIDNAV_PROGRAM="$<TARGET_FILE:hybridnav>")
     endif()
   endforeach()
+  # The campaign tests launch the program with mpirun (test_campaign.cpp).
+  target_compile_definitions(hybridnav_app_tests PRIVATE HYBRIDNAV_HAVE_MPI=$<BOOL:${HYBRIDNAV_HAVE_MPI}>
+                                                         HYBRIDNAV_MPIEXEC="${MPIEXEC_EXECUTABLE}")
 endif()
 if(TARGET hybridnav::render)
   hybridnav_add_test_area(render LIBRARIES hybridnav::render)

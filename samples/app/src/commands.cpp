@@ -7,16 +7,20 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <fstream>
 #include <functional>
 #include <iostream>
 #include <map>
+#include <optional>
 #include <sstream>
 #include <stdexcept>
 
 #include "hybridnav/app/arguments.hpp"
+#include "hybridnav/app/campaign.hpp"
 #include "hybridnav/app/config.hpp"
 #include "hybridnav/app/detector_commands.hpp"
 #include "hybridnav/app/image_video.hpp"
+#include "hybridnav/app/parallel.hpp"
 #include "hybridnav/app/export_command.hpp"
 #include "hybridnav/app/plots.hpp"
 #include "hybridnav/app/render_command.hpp"
@@ -28,6 +32,7 @@
 #include "hybridnav/fusion/evaluation.hpp"
 #include "hybridnav/fusion/gnss_files.hpp"
 #include "hybridnav/fusion/montecarlo.hpp"
+#include "hybridnav/fusion/run_record.hpp"
 #include "hybridnav/fusion/simulation.hpp"
 #include "hybridnav/geometry/rotation.hpp"
 #include "hybridnav/vision/evaluation.hpp"
@@ -50,6 +55,7 @@ struct Options {
   int runs = 100;
   int threads = 0;
   bool quiet = false;
+  bool resume = false;
   bool help = false;
 };
 
@@ -99,16 +105,23 @@ std::string simulateHelp() {
 
 std::string monteCarloHelp() {
   return std::string(
-             "usage: hybridnav montecarlo --out DIR [--runs N] [--threads N] [--scenario F] [--seed S]\n"
+             "usage: hybridnav montecarlo --out DIR [--runs N] [--threads N] [--resume] [--scenario F] [--seed S]\n"
              "                            [--sensors LIST] [--video geometry|images] [--set KEY=VALUE]...\n"
+             "       mpirun -np R hybridnav montecarlo ...   (the runs spread over R MPI ranks)\n"
              "Runs the scenario N times (default 100) with seeds S, S+1, ... (run k is `hybridnav run --seed S+k`),\n"
              "new sensor errors, initial errors and GNSS start epoch (gnss.start_spread_s) per run, on every core.\n"
              "  --runs N          number of runs (default 100)\n"
-             "  --threads N       worker threads (default: every core; with images each renders on its own)\n"
-             "Writes summary.json and report.md (95th percentiles over all 1 Hz samples of all runs per window,\n"
-             "against thesis Table 4; update counts and NIS per sensor), epoch_stats.csv (mean and RMS of the\n"
-             "errors across runs per epoch), truth.csv, nav.csv, errors.csv and the sensors' files of the first\n"
-             "run, config_used.yaml.\n") +
+             "  --threads N       worker threads per process (default: every core; under MPI the cores of the\n"
+             "                    machine shared among its ranks; with images each run renders on its own)\n"
+             "  --resume          complete the unfinished campaign in DIR.partial: the runs recorded there are\n"
+             "                    kept, the others (failed, or never run) are run; same scenario, options and build\n"
+             "Each run is recorded in DIR.partial/runs/ as it ends; the statistics are pooled from the records in\n"
+             "seed order once all N are there, the same whichever ranks ran them. A failed run is listed with its\n"
+             "seed and error and the campaign exits 1 naming the missing seeds, DIR.partial kept for --resume\n"
+             "(docs/campaigns.md). Writes summary.json and report.md (95th percentiles over all 1 Hz samples of\n"
+             "all runs per window, against thesis Table 4; update counts and NIS per sensor), epoch_stats.csv\n"
+             "(mean and RMS of the errors across runs per epoch), truth.csv, nav.csv, errors.csv and the sensors'\n"
+             "files of the first run, config_used.yaml, campaign.json (configuration, ranks, time per phase).\n") +
          kSensorsHelp + kCommonHelp;
 }
 
@@ -137,7 +150,7 @@ Options parseOptions(const std::vector<std::string>& args, bool allow_sensors, b
     a.text("--sensors", &o.sensors).text("--video", &o.video).text("--params", &o.params).text("--backend", &o.backend);
     a.number("--msaa", 0, 16, &msaa).flag("--save-frames", &o.save_frames);
   }
-  if (allow_runs) a.integer("--runs", 1, 100000, &runs).integer("--threads", 1, 256, &threads);
+  if (allow_runs) a.integer("--runs", 1, 100000, &runs).integer("--threads", 1, 256, &threads).flag("--resume", &o.resume);
   else a.text("--replay", &o.replay);
   a.parse(args);
   o.help = a.help();
@@ -208,77 +221,89 @@ std::string commandLine(const std::string& command, const std::vector<std::strin
 
 enum class Mode { Simulate, Run, MonteCarlo };
 
-int simulateRunOrMonteCarlo(const std::vector<std::string>& args, Mode mode) {
-  const char* name = mode == Mode::Simulate ? "simulate" : mode == Mode::Run ? "run" : "montecarlo";
-  const Options o = parseOptions(args, mode != Mode::Simulate, mode == Mode::MonteCarlo);
-  if (o.help) {
-    std::cout << (mode == Mode::Simulate ? simulateHelp() : mode == Mode::Run ? runHelp() : monteCarloHelp());
-    return 0;
-  }
-  if (o.out.empty()) throw ConfigError(std::string(name) + ": --out DIR is required (see --help)");
-  const std::optional<ReplayRecord> replayed =
-      o.replay.empty() ? std::nullopt : std::optional<ReplayRecord>(readReplayRecord(o.replay));
-  const bool sensors_given = std::find(args.begin(), args.end(), "--sensors") != args.end();
-  const std::string sensor_list = replayed && !sensors_given ? replayed->sensors : o.sensors;
-  const fusion::SensorSet sensors = mode != Mode::Simulate ? parseSensors(sensor_list) : fusion::SensorSet{};
-  const auto started = std::chrono::steady_clock::now();
-  const LoadedScenario loaded = load(o);
-  ResultDir dir(o.out);
+const char* commandName(Mode mode) {
+  return mode == Mode::Simulate ? "simulate" : mode == Mode::Run ? "run" : "montecarlo";
+}
+
+/// A command's options, scenario and run options, checked; the parts that
+/// write into the result folder (image source) are added once it exists.
+struct Prepared {
+  Options o;
+  /// The run record of --replay DIR, when given.
+  std::optional<ReplayRecord> replayed;
+  /// As given to --sensors, or the replayed folder's.
+  std::string sensor_list;
+  fusion::SensorSet sensors;
+  LoadedScenario loaded;
   fusion::RunOptions options;
-  options.sensors = sensors;
+  bool images = false;
+  ImageVideoOptions image_options;
+};
+
+Prepared prepare(const std::vector<std::string>& args, Mode mode) {
+  Prepared p;
+  p.o = parseOptions(args, mode != Mode::Simulate, mode == Mode::MonteCarlo);
+  const Options& o = p.o;
+  if (o.help) return p;
+  if (o.out.empty()) throw ConfigError(std::string(commandName(mode)) + ": --out DIR is required (see --help)");
+  if (!o.replay.empty()) p.replayed = readReplayRecord(o.replay);
+  const bool sensors_given = std::find(args.begin(), args.end(), "--sensors") != args.end();
+  p.sensor_list = p.replayed && !sensors_given ? p.replayed->sensors : o.sensors;
+  p.sensors = mode != Mode::Simulate ? parseSensors(p.sensor_list) : fusion::SensorSet{};
+  p.loaded = load(o);
+  fusion::RunOptions& options = p.options;
+  options.sensors = p.sensors;
   options.keep_imu = mode == Mode::Simulate;
   options.simulate_sensors = mode == Mode::Simulate;
   if (o.video != "geometry" && o.video != "images")
     throw ConfigError("--video '" + o.video + "': accepted geometry (angles simulated from the geometry) or images "
                       "(rendered frames through the detector)");
-  const bool images = sensors.video && o.video == "images";
-  if (!images && (o.save_frames || !o.params.empty() || o.msaa))
+  p.images = p.sensors.video && o.video == "images";
+  if (!p.images && (o.save_frames || !o.params.empty() || o.msaa))
     throw ConfigError("--save-frames, --params and --msaa go with --sensors ...,video --video images");
-  if (sensors.video && loaded.scenario.trajectory.anchor == fusion::Anchor::Start)
-    throw ConfigError(loaded.scenario.source_file +
+  if (p.sensors.video && p.loaded.scenario.trajectory.anchor == fusion::Anchor::Start)
+    throw ConfigError(p.loaded.scenario.source_file +
                       ": --sensors video needs a scenario landing on a runway (trajectory.anchor: touchdown or runways)");
-  if (images) {
+  if (p.images) {
     // The image-based source replaces the geometry one.
     options.sensors.video = false;
-    ImageVideoOptions image_options;
-    image_options.params_file = o.params;
-    image_options.backend = o.backend;
-    image_options.multisamples = o.msaa;
-    if (o.save_frames) image_options.frames_dir = dir.file("images");
-    image_options.movie_path = dir.file("approach.mp4");
-    options.extra_sources.push_back(imageVideoFactory(loaded, image_options));
+    p.image_options.params_file = o.params;
+    p.image_options.backend = o.backend;
+    p.image_options.multisamples = o.msaa;
+    imageVideoFactory(p.loaded, p.image_options);  // checks the parameters and the renderer now
   }
-  options.progress = mode == Mode::MonteCarlo ? std::function<void(double)>{} : progressPrinter(name, o.quiet);
-  std::optional<fusion::Trajectory> built;
-  std::vector<fusion::RunResult> runs;
-  std::vector<std::uint64_t> seeds;
+  return p;
+}
+
+/// The image source, writing its frames and movie into the result folder.
+void addImageSource(Prepared& p, const std::function<std::string(const std::string&)>& file) {
+  if (!p.images) return;
+  if (p.o.save_frames) p.image_options.frames_dir = file("images");
+  p.image_options.movie_path = file("approach.mp4");
+  p.options.extra_sources.push_back(imageVideoFactory(p.loaded, p.image_options));
+}
+
+fusion::Trajectory buildTrajectory(const LoadedScenario& loaded) {
   try {
-    built.emplace(loaded.scenario.trajectory);
-    if (mode == Mode::MonteCarlo) {
-      fusion::MonteCarloOptions mc;
-      mc.runs = o.runs;
-      mc.threads = o.threads;
-      mc.run = options;
-      const auto printer = progressPrinter("montecarlo", o.quiet);
-      if (printer) mc.progress = [printer](int done, int total) { printer(static_cast<double>(done) / total); };
-      fusion::MonteCarloResult campaign = fusion::runMonteCarlo(loaded.scenario, *built, mc);
-      runs = std::move(campaign.runs);
-      seeds = std::move(campaign.seeds);
-    } else {
-      runs.push_back(fusion::runScenario(loaded.scenario, *built, options));
-      seeds.push_back(loaded.scenario.seed);
-    }
+    return fusion::Trajectory(loaded.scenario.trajectory);
   } catch (const std::invalid_argument& e) {
     throw ConfigError(loaded.scenario.source_file + ": " + e.what());
   }
+}
+
+/// The result files of `run`, `simulate` and `montecarlo` from the runs of
+/// `seeds`, the first one's tracks; each run is checked first (run_checks.hpp).
+void writeResults(ResultDir& dir, const Prepared& p, Mode mode, const fusion::Trajectory& trajectory,
+                  const std::vector<std::uint64_t>& seeds, const std::vector<fusion::RunResult>& runs,
+                  std::chrono::steady_clock::time_point started, const std::vector<std::string>& args) {
+  const LoadedScenario& loaded = p.loaded;
   for (std::size_t k = 0; k < runs.size(); ++k) {
     requireFiniteRun(runs[k], seeds[k]);
     gnssCoverageLoss(loaded, runs[k], seeds[k]);  // throws when the file does not cover the run's start
   }
-  if (replayed) checkReplay(*replayed, seeds, runs);
-  dir.addJson(runRecordJson(args, sensor_list, seeds, runs));
-  const fusion::Trajectory& trajectory = *built;
-  if (images && o.save_frames) writeConfigUsed(dir.file("images/config_used.yaml"), loaded.used);
+  if (p.replayed) checkReplay(*p.replayed, seeds, runs);
+  dir.addJson(runRecordJson(args, p.sensor_list, seeds, runs));
+  if (p.images && p.o.save_frames) writeConfigUsed(dir.file("images/config_used.yaml"), loaded.used);
   const fusion::RunResult& first = runs.front();
   writeNavCsv(dir.file("truth.csv"), first.truth, false);
   writeConfigUsed(dir.file("config_used.yaml"), loaded.used, drawsComment(seeds, runs));
@@ -294,13 +319,110 @@ int simulateRunOrMonteCarlo(const std::vector<std::string>& args, Mode mode) {
     writeErrorsCsv(dir.file("errors.csv"), first.truth, first.nav);
     writeEpochStatsCsv(dir.file("epoch_stats.csv"), fusion::epochStats(runs));
     const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
-    writeTextFile(dir.file("summary.json"), summaryJson(loaded, trajectory, runs, sensors, wall));
+    writeTextFile(dir.file("summary.json"), summaryJson(loaded, trajectory, runs, p.sensors, wall));
     writeTextFile(dir.file("report.md"),
-                  reportMarkdown(loaded, trajectory, runs, sensors, wall, commandLine(name, args)) +
-                      writeResultPlots(dir.file("plots"), runs, o.quiet));
+                  reportMarkdown(loaded, trajectory, runs, p.sensors, wall, commandLine(commandName(mode), args)) +
+                      writeResultPlots(dir.file("plots"), runs, p.o.quiet));
   }
-  dir.commit(name);
-  if (!o.quiet) std::fprintf(stderr, "wrote %s\n", dir.finalPath().c_str());
+}
+
+int simulateOrRun(const std::vector<std::string>& args, Mode mode) {
+  const auto started = std::chrono::steady_clock::now();
+  Prepared p = prepare(args, mode);
+  if (p.o.help) {
+    std::cout << (mode == Mode::Simulate ? simulateHelp() : runHelp());
+    return 0;
+  }
+  ResultDir dir(p.o.out);
+  addImageSource(p, [&](const std::string& name) { return dir.file(name); });
+  p.options.progress = progressPrinter(commandName(mode), p.o.quiet);
+  const fusion::Trajectory trajectory = buildTrajectory(p.loaded);
+  std::vector<fusion::RunResult> runs;
+  try {
+    runs.push_back(fusion::runScenario(p.loaded.scenario, trajectory, p.options));
+  } catch (const std::invalid_argument& e) {
+    throw ConfigError(p.loaded.scenario.source_file + ": " + e.what());
+  }
+  writeResults(dir, p, mode, trajectory, {p.loaded.scenario.seed}, runs, started, args);
+  dir.commit(commandName(mode));
+  if (!p.o.quiet) std::fprintf(stderr, "wrote %s\n", dir.finalPath().c_str());
+  return 0;
+}
+
+/// What decides the numbers of a campaign's runs: every scenario key used
+/// (the seed included) and the options of the sources; a campaign resumes
+/// only with the same.
+std::string campaignConfiguration(const Prepared& p) {
+  std::string text;
+  for (const auto& [key, value] : p.loaded.used) text += key + ": " + value + "\n";
+  std::string sensors;
+  for (const auto& [on, name] : {std::pair{p.sensors.gnss, "gnss"}, std::pair{p.sensors.baro, "baro"},
+                                 std::pair{p.sensors.wss, "wss"}, std::pair{p.sensors.video, "video"}})
+    if (on) sensors.append(sensors.empty() ? "" : ",").append(name);
+  text += "--sensors: " + (sensors.empty() ? "none" : sensors) + "\n--video: " +
+          (p.sensors.video ? p.o.video : "-") + "\n";
+  if (p.images) {
+    const std::string params = p.o.params.empty() ? defaultDetectorParamsPath() : p.o.params;
+    std::ifstream in(params, std::ios::binary);
+    std::stringstream bytes;
+    bytes << in.rdbuf();
+    char hash[17];
+    std::snprintf(hash, sizeof hash, "%016llx", static_cast<unsigned long long>(fusion::fnv1a64(bytes.str())));
+    text += std::string("--params (FNV-1a of the file): ") + hash + "\n--msaa: " +
+            (p.o.msaa ? std::to_string(*p.o.msaa) : "render.msaa") + "\n--backend: " + p.o.backend + "\n";
+  }
+  return text;
+}
+
+/// `montecarlo`, in one process or over the ranks of an MPI job (campaign.hpp).
+int monteCarlo(const std::vector<std::string>& args) {
+  const auto started = std::chrono::steady_clock::now();
+  const World& world = World::get();
+  Prepared p;
+  CampaignTestHooks hooks;
+  together(world, [&] {
+    p = prepare(args, Mode::MonteCarlo);
+    if (!p.o.help) hooks = CampaignTestHooks::fromEnvironment();
+  });
+  if (p.o.help) {
+    if (world.root()) std::cout << monteCarloHelp();
+    return 0;
+  }
+  std::optional<fusion::Trajectory> trajectory;
+  const auto trajectory_started = std::chrono::steady_clock::now();
+  together(world, [&] {
+    try {
+      p.loaded.scenario.validate();
+    } catch (const std::invalid_argument& e) {
+      throw ConfigError(p.loaded.scenario.source_file + ": " + e.what());
+    }
+    trajectory.emplace(buildTrajectory(p.loaded));
+  });
+  CampaignSpec spec;
+  spec.trajectory_s =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - trajectory_started).count();
+  spec.out = p.o.out;
+  spec.resume = p.o.resume;
+  spec.runs = p.o.runs;
+  spec.threads = p.o.threads;
+  spec.quiet = p.o.quiet;
+  spec.first_seed = p.loaded.scenario.seed;
+  spec.configuration = campaignConfiguration(p);
+  spec.progress = progressPrinter("montecarlo", p.o.quiet);
+  Campaign campaign(world, spec);
+  together(world, [&] { addImageSource(p, [&](const std::string& name) { return campaign.file(name); }); });
+  campaign.run(p.loaded.scenario, *trajectory, p.options, hooks);
+  onRoot(world, [&] {
+    const std::vector<fusion::RunResult> runs = campaign.pooledRuns();
+    std::vector<std::uint64_t> seeds;
+    for (int k = 0; k < spec.runs; ++k) seeds.push_back(spec.first_seed + static_cast<std::uint64_t>(k));
+    const auto writing = std::chrono::steady_clock::now();
+    writeResults(campaign.dir(), p, Mode::MonteCarlo, *trajectory, seeds, runs, started, args);
+    campaign.addPhase("statistics_and_write",
+                      std::chrono::duration<double>(std::chrono::steady_clock::now() - writing).count());
+    campaign.commit("montecarlo");
+    if (!p.o.quiet) std::fprintf(stderr, "wrote %s\n", campaign.dir().finalPath().c_str());
+  });
   return 0;
 }
 
@@ -335,18 +457,25 @@ namespace {
 
 int dispatch(const std::string& command, const std::vector<std::string>& args) {
   try {
-    if (command == "simulate") return simulateRunOrMonteCarlo(args, Mode::Simulate);
-    if (command == "run") return simulateRunOrMonteCarlo(args, Mode::Run);
-    if (command == "montecarlo") return simulateRunOrMonteCarlo(args, Mode::MonteCarlo);
-    if (command == "render") return renderCommand(args);
-    if (command == "detect") return detectCommand(args);
+    if (command == "montecarlo") return monteCarlo(args);
     if (command == "eval-detector") return evalDetectorCommand(args);
     if (command == "tune") return tuneCommand(args);
+    if (launchedTasks() > 1)
+      throw ConfigError("'" + command + "' runs in one process: start it without mpirun or srun (montecarlo, "
+                        "eval-detector and tune spread over MPI ranks)");
+    if (command == "simulate") return simulateOrRun(args, Mode::Simulate);
+    if (command == "run") return simulateOrRun(args, Mode::Run);
+    if (command == "render") return renderCommand(args);
+    if (command == "detect") return detectCommand(args);
     if (command == "export") return exportCommand(args);
     std::cerr << "hybridnav: unknown command '" << command
               << "' (accepted: simulate, run, montecarlo, render, detect, eval-detector, tune, export; see hybridnav "
                  "--help)\n";
     return 2;
+  } catch (const CollectiveError& e) {
+    // Every rank throws it; one line is enough.
+    if (World::get().root()) std::cerr << "hybridnav " << command << ": error: " << e.what() << "\n";
+    return e.exitCode();
   } catch (const std::exception& e) {
     if (!isInputError(e)) throw;  // an internal failure: main() reports it, exit code 1
     std::cerr << "hybridnav " << command << ": error: " << e.what() << "\n";
@@ -360,14 +489,12 @@ int runCommand(const std::string& command, const std::vector<std::string>& args)
   // Every command's --help ends with the exit-code rule.
   const bool help = std::find(args.begin(), args.end(), "--help") != args.end() ||
                     std::find(args.begin(), args.end(), "-h") != args.end();
-  if (help) {
-    const int code = dispatch(command, args);
-    if (code == 0)
-      std::cout << "Exit code: 0 done; 2 bad input (option, key, value or file), with one line on stderr naming\n"
-                   "it and what is accepted, and no result folder written or replaced; 1 internal failure.\n";
-    return code;
-  }
-  return dispatch(command, args);
+  const int code = dispatch(command, args);
+  if (help && code == 0 && World::get().root())
+    std::cout << "Exit code: 0 done; 2 bad input (option, key, value or file), with one line on stderr naming\n"
+                 "it and what is accepted, and no result folder written or replaced; 1 internal failure.\n";
+  finishParallel();
+  return code;
 }
 
 }  // namespace hybridnav::app

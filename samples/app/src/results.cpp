@@ -20,7 +20,7 @@ constexpr const char* kPartialMarker = ".hybridnav-partial";
 constexpr std::size_t kMaxOutName = 255 - 8;
 }  // namespace
 
-ResultDir::ResultDir(const std::string& path) {
+ResultDir::ResultDir(const std::string& path, bool resume) {
   if (path.empty()) throw ConfigError("--out: a result folder path is required");
   fs::path p = fs::path(path).lexically_normal();
   if (p.filename().empty()) p = p.parent_path();
@@ -46,6 +46,10 @@ ResultDir::ResultDir(const std::string& path) {
       throw ConfigError("--out " + final_ + ": " + partial_ +
                         " exists and was not made by hybridnav (no " + kPartialMarker +
                         " in it); move or remove it, or choose another --out");
+    if (resume) {  // a campaign's finished runs, kept
+      owned_ = true;
+      return;
+    }
     fs::remove_all(partial, ec);
     if (ec) throw ConfigError("--out " + final_ + ": cannot remove the unfinished " + partial_ + " (" + ec.message() + ")");
   }
@@ -57,7 +61,7 @@ ResultDir::ResultDir(const std::string& path) {
 }
 
 ResultDir::~ResultDir() {
-  if (owned_ && !committed_) {
+  if (owned_ && !committed_ && !keep_unfinished_) {
     std::error_code ec;
     fs::remove_all(partial_, ec);
   }

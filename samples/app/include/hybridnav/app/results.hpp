@@ -20,7 +20,9 @@ class ResultDir {
   /// result folder (one holding `hybridnav.json`), if `path`.partial exists
   /// and is not an unfinished hybridnav folder (one holding
   /// `.hybridnav-partial`), or if a folder name is longer than 247 characters.
-  explicit ResultDir(const std::string& path);
+  /// With `resume`, an existing unfinished DIR.partial is kept as it is (a
+  /// campaign's finished runs) instead of being replaced.
+  explicit ResultDir(const std::string& path, bool resume = false);
   ~ResultDir();
   ResultDir(const ResultDir&) = delete;
   ResultDir& operator=(const ResultDir&) = delete;
@@ -31,6 +33,9 @@ class ResultDir {
   const std::string& finalPath() const { return final_; }
   /// Members added to hybridnav.json after "command" (`, "key": value` text).
   void addJson(const std::string& members) { extra_json_ += members; }
+  /// Keeps DIR.partial if the folder is never committed (a failed or
+  /// interrupted campaign keeps its finished runs for --resume).
+  void keepUnfinished() { keep_unfinished_ = true; }
 
  private:
   std::string final_;
@@ -38,6 +43,7 @@ class ResultDir {
   std::string extra_json_;
   bool owned_ = false;
   bool committed_ = false;
+  bool keep_unfinished_ = false;
 };
 
 /// A buffered CSV writer with one header line; throws on I/O errors.
