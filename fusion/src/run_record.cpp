@@ -23,10 +23,8 @@ constexpr std::size_t kHeaderBytes = sizeof kMagic + 2 * sizeof(std::uint32_t) +
 class Writer {
  public:
   template <typename T>
-    requires std::is_arithmetic_v<T>
-  void put(T value) {
-    bytes_.append(reinterpret_cast<const char*>(&value), sizeof value);
-  }
+  requires std::is_arithmetic_v<T>
+  void put(T value) { bytes_.append(reinterpret_cast<const char*>(&value), sizeof value); }
   void put(const std::string& text) {
     put<std::uint64_t>(text.size());
     bytes_ += text;
@@ -69,8 +67,7 @@ class Reader {
  public:
   explicit Reader(std::string_view bytes) : bytes_(bytes) {}
   template <typename T>
-    requires std::is_arithmetic_v<T>
-  T get() {
+  requires std::is_arithmetic_v<T> T get() {
     T value;
     std::memcpy(&value, take(sizeof value), sizeof value);
     return value;
@@ -241,8 +238,8 @@ void writeRunRecord(const std::string& path, const RunRecord& record) {
   const std::string temporary = path + ".tmp." + std::to_string(::getpid());
   std::FILE* f = std::fopen(temporary.c_str(), "wb");
   if (!f) throw std::runtime_error(temporary + ": cannot open for writing (" + std::strerror(errno) + ")");
-  const bool written = std::fwrite(bytes.data(), 1, bytes.size(), f) == bytes.size() && std::fflush(f) == 0 &&
-                       ::fsync(::fileno(f)) == 0;
+  const bool written =
+      std::fwrite(bytes.data(), 1, bytes.size(), f) == bytes.size() && std::fflush(f) == 0 && ::fsync(::fileno(f)) == 0;
   const int error = errno;
   const bool closed = std::fclose(f) == 0;
   if (!written || !closed) {

@@ -48,7 +48,8 @@ std::string withoutTiming(const std::string& summary) {
   std::istringstream in(summary);
   std::string out;
   for (std::string line; std::getline(in, line);)
-    if (line.find("\"wall_s\"") == std::string::npos && line.find("\"timing\"") == std::string::npos) out += line + "\n";
+    if (line.find("\"wall_s\"") == std::string::npos && line.find("\"timing\"") == std::string::npos)
+      out += line + "\n";
   return out;
 }
 
@@ -74,7 +75,9 @@ Outcome shell(const std::string& line, const std::string& env = "") {
   return o;
 }
 
-std::string program(const std::string& args) { return kProgram + " montecarlo " + args; }
+std::string program(const std::string& args) {
+  return kProgram + " montecarlo " + args;
+}
 
 /// The program under mpirun with `ranks` ranks (as root and on 2 cores: the flags are needed).
 std::string mpirun(int ranks, const std::string& args) {
@@ -110,7 +113,9 @@ const std::string& straightSummary() {
   return summary;
 }
 
-bool sameBits(double a, double b) { return std::memcmp(&a, &b, sizeof a) == 0; }
+bool sameBits(double a, double b) {
+  return std::memcmp(&a, &b, sizeof a) == 0;
+}
 
 template <typename A, typename B>
 bool sameBitsAll(const A& a, const B& b) {
@@ -182,7 +187,8 @@ TEST_CASE("a run record holds the run's statistics bit for bit, and refuses dama
   CHECK(sameBits(r.gnss_start.sow, run.gnss_start.sow));
 
   // A failed run's record keeps its seed and message.
-  const fusion::RunRecord failed = fusion::decodeRunRecord(fusion::encodeRunRecord(fusion::failedRecord("key", 9, "boom")));
+  const fusion::RunRecord failed =
+      fusion::decodeRunRecord(fusion::encodeRunRecord(fusion::failedRecord("key", 9, "boom")));
   CHECK_FALSE(failed.finished());
   CHECK(failed.seed == 9);
   CHECK(failed.error == "boom");
@@ -269,7 +275,8 @@ TEST_CASE("montecarlo pools its records into the summary.json of the runs pooled
 }
 
 TEST_CASE("mpirun -np 2 gives the summary.json of one process", "[app][campaign][mpi]") {
-  if (!HYBRIDNAV_HAVE_MPI) FAIL("built without MPI (libopenmpi-dev, scripts/setup.sh): the campaign is not distributed");
+  if (!HYBRIDNAV_HAVE_MPI)
+    FAIL("built without MPI (libopenmpi-dev, scripts/setup.sh): the campaign is not distributed");
   const fs::path out = freshDir("mpi2");
   const Outcome o = shell(mpirun(2, "--out " + out.string() + " " + kShort));
   INFO(o.err);
@@ -283,7 +290,8 @@ TEST_CASE("mpirun -np 2 gives the summary.json of one process", "[app][campaign]
 
 TEST_CASE("a campaign killed halfway and resumed gives the summary.json of one straight through",
           "[app][campaign][mpi]") {
-  if (!HYBRIDNAV_HAVE_MPI) FAIL("built without MPI (libopenmpi-dev, scripts/setup.sh): the campaign is not distributed");
+  if (!HYBRIDNAV_HAVE_MPI)
+    FAIL("built without MPI (libopenmpi-dev, scripts/setup.sh): the campaign is not distributed");
   SECTION("one process killed after 2 records, resumed over 2 ranks") {
     const fs::path out = freshDir("killed1");
     const Outcome killed =
@@ -337,7 +345,8 @@ TEST_CASE("a failing run is reported with its seed, the campaign incomplete and 
   // Another version of the program (its manifest says so).
   const fs::path manifest = out.string() + ".partial/campaign.json";
   const std::string saved = readAll(manifest);
-  std::ofstream(manifest) << std::regex_replace(saved, std::regex("\"version\": \"[^\"]*\""), "\"version\": \"0.0.1 (commit 000000000000)\"");
+  std::ofstream(manifest) << std::regex_replace(saved, std::regex("\"version\": \"[^\"]*\""),
+                                                "\"version\": \"0.0.1 (commit 000000000000)\"");
   const Outcome version = shell(program(args + " --resume"));
   CHECK(version.exit_code == 2);
   CHECK(version.err.find("the campaign was run by hybridnav 0.0.1 (commit 000000000000)") != std::string::npos);
@@ -388,6 +397,99 @@ TEST_CASE("campaign bad input: exit 2, one line, nothing written", "[app][campai
     const auto errors = programErrors(o.err);
     REQUIRE(errors.size() == 1);
     CHECK(errors[0].find("the ranks disagree on the campaign: rank 1 has") != std::string::npos);
+    CHECK_FALSE(fs::exists(out));
+    CHECK_FALSE(fs::exists(out.string() + ".partial"));
+  }
+}
+
+namespace {
+
+/// The lines of a text file without those holding any of `timing` (and the
+/// command-line lines, which name the result folder).
+std::string withoutLines(const fs::path& p, const std::vector<std::string>& timing) {
+  std::istringstream in(readAll(p));
+  std::string out;
+  for (std::string line; std::getline(in, line);) {
+    bool keep = line.find("build/bin/hybridnav") == std::string::npos;
+    for (const auto& t : timing) keep = keep && line.find(t) == std::string::npos;
+    if (keep) out += line + "\n";
+  }
+  return out;
+}
+
+/// tuning.csv without its time_ms_mean column.
+std::string withoutTimeColumn(const fs::path& p) {
+  std::istringstream in(readAll(p));
+  std::string out, header;
+  std::getline(in, header);
+  std::vector<std::string> names;
+  std::stringstream h(header);
+  for (std::string name; std::getline(h, name, ',');) names.push_back(name);
+  const auto column = std::find(names.begin(), names.end(), "time_ms_mean") - names.begin();
+  for (std::string line = header; !line.empty() || std::getline(in, line); line.clear()) {
+    std::stringstream fields(line);
+    long i = 0;
+    for (std::string field; std::getline(fields, field, ','); ++i)
+      if (i != column) out += field + ",";
+    out += "\n";
+  }
+  return out;
+}
+
+std::string detector(const std::string& command, const std::string& args) {
+  return kProgram + " " + command + " " + args;
+}
+
+}  // namespace
+
+TEST_CASE("eval-detector and tune over 2 ranks write the files of one process", "[app][campaign][mpi]") {
+  if (!HYBRIDNAV_HAVE_MPI) FAIL("built without MPI (libopenmpi-dev, scripts/setup.sh): the frames are not distributed");
+  const std::string data = std::string(HYBRIDNAV_SOURCE_DIR) + "/tests/data/";
+  const std::string ranks = std::string(HYBRIDNAV_MPIEXEC) + " --allow-run-as-root --oversubscribe -np 2 ";
+  const std::vector<std::string> timing = {"time_ms", "wall_s", "wall "};
+  SECTION("eval-detector, cold (frames shared) and tracking (rank 0 runs them in order)") {
+    for (const std::string mode : {"cold", "track"}) {
+      INFO(mode);
+      const fs::path one = freshDir("eval_one_" + mode), two = freshDir("eval_two_" + mode);
+      const std::string args = "--frames " + data + "lfbo_frames --quiet --mode " + mode + " --out ";
+      REQUIRE(shell(detector("eval-detector", args + one.string())).exit_code == 0);
+      const Outcome o = shell(ranks + detector("eval-detector", args + two.string()));
+      INFO(o.err);
+      REQUIRE(o.exit_code == 0);
+      CHECK(readAll(one / "detections.csv") == readAll(two / "detections.csv"));
+      CHECK(withoutLines(one / "detector_summary.json", timing) == withoutLines(two / "detector_summary.json", timing));
+      CHECK(withoutLines(one / "report.md", timing) == withoutLines(two / "report.md", timing));
+    }
+  }
+  SECTION("tune on two sequences with a held-out one") {
+    const fs::path grid = freshDir("tune_grid");
+    fs::create_directories(grid);
+    std::ofstream(grid / "grid.yaml") << "min_contrast: [8, 14]\ncovariance_scale: [1, 2]\nblur_sigma_px: [0.6, 1.2]\n";
+    const std::string args = "--frames " + data + "lfbo_frames," + data + "lfbo_rollout_14L --score-frames " + data +
+                             "lfbo_rollout_clear --grid " + (grid / "grid.yaml").string() + " --quiet --out ";
+    const fs::path one = freshDir("tune_one"), two = freshDir("tune_two");
+    REQUIRE(shell(detector("tune", args + one.string())).exit_code == 0);
+    const Outcome o = shell(ranks + detector("tune", args + two.string()));
+    INFO(o.err);
+    REQUIRE(o.exit_code == 0);
+    CHECK(withoutTimeColumn(one / "tuning.csv") == withoutTimeColumn(two / "tuning.csv"));
+    CHECK(withoutLines(one / "best_params.yaml", {}) == withoutLines(two / "best_params.yaml", {}));
+    CHECK(withoutLines(one / "report.md", {" s\n", "combinations, "}) ==
+          withoutLines(two / "report.md", {" s\n", "combinations, "}));
+    CHECK(readAll(one / "heldout/detections.csv") == readAll(two / "heldout/detections.csv"));
+    // The held-out summary names the result folder's best_params.yaml.
+    const std::regex params_file("\"params_file\": \"[^\"]*\"");
+    CHECK(std::regex_replace(withoutLines(one / "heldout/detector_summary.json", timing), params_file, "") ==
+          std::regex_replace(withoutLines(two / "heldout/detector_summary.json", timing), params_file, ""));
+  }
+  SECTION("bad input on every rank: one line, exit 2") {
+    const fs::path out = freshDir("eval_bad");
+    const Outcome o = shell(ranks + detector("eval-detector", "--frames " + data + "nowhere --out " + out.string()));
+    CHECK(o.exit_code == 2);
+    std::size_t lines = 0;
+    std::istringstream in(o.err);
+    for (std::string line; std::getline(in, line);) lines += line.rfind("hybridnav eval-detector: error:", 0) == 0;
+    CHECK(lines == 1);
     CHECK_FALSE(fs::exists(out));
     CHECK_FALSE(fs::exists(out.string() + ".partial"));
   }

@@ -26,7 +26,9 @@ constexpr const char* kManifest = "campaign.json";
 constexpr const char* kRuns = "runs";
 
 using Clock = std::chrono::steady_clock;
-double secondsSince(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
+double secondsSince(Clock::time_point t) {
+  return std::chrono::duration<double>(Clock::now() - t).count();
+}
 
 /// Seconds since this process started (/proc/self/stat field 22, in clock
 /// ticks since boot, against /proc/uptime): the start-up phase includes the
@@ -65,8 +67,10 @@ std::string firstDifference(const std::string& theirs, const std::string& ours, 
   for (std::size_t i = 0; i < std::max(a.size(), b.size()); ++i) {
     const std::string x = i < a.size() ? a[i] : "(nothing)", y = i < b.size() ? b[i] : "(nothing)";
     if (x == y) continue;
-    if (first.empty()) first = their_name + " has `" + x + "` where " + our_name + " has `" + y + "`";
-    else ++others;
+    if (first.empty())
+      first = their_name + " has `" + x + "` where " + our_name + " has `" + y + "`";
+    else
+      ++others;
   }
   if (first.empty()) return their_name + " and " + our_name + " differ";
   return others ? first + " (and " + std::to_string(others) + " more lines differ)" : first;
@@ -133,8 +137,10 @@ struct RankReport {
         std::uint64_t seed = 0;
         in >> seed;
         std::getline(in >> std::ws, rest);
-        if (kind == "finished") r.finished.push_back(seed);
-        else r.failed.emplace_back(seed, rest);
+        if (kind == "finished")
+          r.finished.push_back(seed);
+        else
+          r.failed.emplace_back(seed, rest);
       } else if (kind == "fatal") {
         std::getline(in >> std::ws, r.fatal);
       } else if (kind == "phase") {
@@ -155,7 +161,9 @@ struct RankReport {
 
 }  // namespace
 
-std::string programVersion() { return std::string(HYBRIDNAV_VERSION) + " (commit " + HYBRIDNAV_COMMIT + ")"; }
+std::string programVersion() {
+  return std::string(HYBRIDNAV_VERSION) + " (commit " + HYBRIDNAV_COMMIT + ")";
+}
 
 CampaignTestHooks CampaignTestHooks::fromEnvironment() {
   CampaignTestHooks hooks;
@@ -164,7 +172,8 @@ CampaignTestHooks CampaignTestHooks::fromEnvironment() {
     for (std::string item; std::getline(in, item, ',');) {
       const auto n = parseNumber(item);
       if (!n || *n < 0 || *n != std::floor(*n))
-        throw ConfigError("HYBRIDNAV_FAIL_SEED='" + std::string(list) + "': accepted a comma list of seeds (test hook)");
+        throw ConfigError("HYBRIDNAV_FAIL_SEED='" + std::string(list) +
+                          "': accepted a comma list of seeds (test hook)");
       hooks.fail_seeds.push_back(static_cast<std::uint64_t>(*n));
     }
   }
@@ -208,7 +217,9 @@ Campaign::Campaign(const World& world, const CampaignSpec& spec) : world_(world)
   });
 }
 
-std::string Campaign::file(const std::string& name) const { return (fs::path(partial_) / name).string(); }
+std::string Campaign::file(const std::string& name) const {
+  return (fs::path(partial_) / name).string();
+}
 
 std::string Campaign::recordPath(std::uint64_t seed) const {
   return file(std::string(kRuns) + "/seed_" + std::to_string(seed) + ".bin");
@@ -323,7 +334,8 @@ void Campaign::run(const fusion::Scenario& scenario, const fusion::Trajectory& t
   });
   todo = decodeSeeds(world_.broadcast(encodeSeeds(todo)));
   std::vector<std::uint64_t> mine;
-  for (std::size_t i = static_cast<std::size_t>(world_.rank()); i < todo.size(); i += static_cast<std::size_t>(world_.size()))
+  for (std::size_t i = static_cast<std::size_t>(world_.rank()); i < todo.size();
+       i += static_cast<std::size_t>(world_.size()))
     mine.push_back(todo[i]);
 
   const auto started = Clock::now();
@@ -341,7 +353,8 @@ void Campaign::run(const fusion::Scenario& scenario, const fusion::Trajectory& t
   seed_options.done = [&](fusion::SeedOutcome& outcome) {
     const double run_s = secondsSince(started);
     if (outcome.result) {
-      fusion::writeRunRecord(recordPath(outcome.seed), fusion::finishedRecord(key, outcome.seed, std::move(*outcome.result)));
+      fusion::writeRunRecord(recordPath(outcome.seed),
+                             fusion::finishedRecord(key, outcome.seed, std::move(*outcome.result)));
       report.finished.push_back(outcome.seed);
     } else {
       std::string message = "unknown error";
@@ -388,11 +401,14 @@ void Campaign::run(const fusion::Scenario& scenario, const fusion::Trajectory& t
       finished.insert(finished.end(), got.finished.begin(), got.finished.end());
       for (const auto& [seed, message] : got.failed) {
         failed.push_back(seed);
-        if (failures.size() < 400) failures += (failures.empty() ? "" : "; ") + ("seed " + std::to_string(seed) + ": " + message);
+        if (failures.size() < 400)
+          failures += (failures.empty() ? "" : "; ") + ("seed " + std::to_string(seed) + ": " + message);
       }
-      if (!got.fatal.empty() && fatal.empty()) fatal = (world_.mpi() ? "rank " + std::to_string(r) + ": " : "") + got.fatal;
+      if (!got.fatal.empty() && fatal.empty())
+        fatal = (world_.mpi() ? "rank " + std::to_string(r) + ": " : "") + got.fatal;
       phases << (r ? ",\n    " : "\n    ") << "{\"rank\": " << r << ", \"threads\": " << got.threads;
-      for (const auto& [name, t] : got.phases) phases << ", \"" << name << (name == "runs_done" ? "" : "_s") << "\": " << jsonNumber(t);
+      for (const auto& [name, t] : got.phases)
+        phases << ", \"" << name << (name == "runs_done" ? "" : "_s") << "\": " << jsonNumber(t);
       phases << "}";
     }
     phases_json_ = phases.str();
@@ -403,7 +419,8 @@ void Campaign::run(const fusion::Scenario& scenario, const fusion::Trajectory& t
     const std::size_t kept = static_cast<std::size_t>(spec_.runs) - missing.size();
     std::string message = "campaign incomplete: ";
     if (!failed.empty())
-      message += std::to_string(failed.size()) + " of " + std::to_string(spec_.runs) + " runs failed (" + failures + "); ";
+      message +=
+          std::to_string(failed.size()) + " of " + std::to_string(spec_.runs) + " runs failed (" + failures + "); ";
     if (!fatal.empty()) message += "stopped: " + fatal + "; ";
     message += "missing seeds " + seedList(missing) + "; " + partial_ + " keeps the " + std::to_string(kept) +
                " finished runs: complete it with --resume";
@@ -426,7 +443,9 @@ std::vector<fusion::RunResult> Campaign::pooledRuns() {
   return runs;
 }
 
-void Campaign::addPhase(const std::string& name, double seconds) { root_phases_.emplace_back(name, seconds); }
+void Campaign::addPhase(const std::string& name, double seconds) {
+  root_phases_.emplace_back(name, seconds);
+}
 
 void Campaign::commit(const std::string& command) {
   std::ostringstream j;

@@ -19,9 +19,9 @@
 #include "hybridnav/app/campaign.hpp"
 #include "hybridnav/app/config.hpp"
 #include "hybridnav/app/detector_commands.hpp"
+#include "hybridnav/app/export_command.hpp"
 #include "hybridnav/app/image_video.hpp"
 #include "hybridnav/app/parallel.hpp"
-#include "hybridnav/app/export_command.hpp"
 #include "hybridnav/app/plots.hpp"
 #include "hybridnav/app/render_command.hpp"
 #include "hybridnav/app/report.hpp"
@@ -150,8 +150,10 @@ Options parseOptions(const std::vector<std::string>& args, bool allow_sensors, b
     a.text("--sensors", &o.sensors).text("--video", &o.video).text("--params", &o.params).text("--backend", &o.backend);
     a.number("--msaa", 0, 16, &msaa).flag("--save-frames", &o.save_frames);
   }
-  if (allow_runs) a.integer("--runs", 1, 100000, &runs).integer("--threads", 1, 256, &threads).flag("--resume", &o.resume);
-  else a.text("--replay", &o.replay);
+  if (allow_runs)
+    a.integer("--runs", 1, 100000, &runs).integer("--threads", 1, 256, &threads).flag("--resume", &o.resume);
+  else
+    a.text("--replay", &o.replay);
   a.parse(args);
   o.help = a.help();
   if (msaa >= 0.0) o.msaa = static_cast<int>(msaa);
@@ -262,8 +264,9 @@ Prepared prepare(const std::vector<std::string>& args, Mode mode) {
   if (!p.images && (o.save_frames || !o.params.empty() || o.msaa))
     throw ConfigError("--save-frames, --params and --msaa go with --sensors ...,video --video images");
   if (p.sensors.video && p.loaded.scenario.trajectory.anchor == fusion::Anchor::Start)
-    throw ConfigError(p.loaded.scenario.source_file +
-                      ": --sensors video needs a scenario landing on a runway (trajectory.anchor: touchdown or runways)");
+    throw ConfigError(
+        p.loaded.scenario.source_file +
+        ": --sensors video needs a scenario landing on a runway (trajectory.anchor: touchdown or runways)");
   if (p.images) {
     // The image-based source replaces the geometry one.
     options.sensors.video = false;
@@ -359,8 +362,8 @@ std::string campaignConfiguration(const Prepared& p) {
   for (const auto& [on, name] : {std::pair{p.sensors.gnss, "gnss"}, std::pair{p.sensors.baro, "baro"},
                                  std::pair{p.sensors.wss, "wss"}, std::pair{p.sensors.video, "video"}})
     if (on) sensors.append(sensors.empty() ? "" : ",").append(name);
-  text += "--sensors: " + (sensors.empty() ? "none" : sensors) + "\n--video: " +
-          (p.sensors.video ? p.o.video : "-") + "\n";
+  text +=
+      "--sensors: " + (sensors.empty() ? "none" : sensors) + "\n--video: " + (p.sensors.video ? p.o.video : "-") + "\n";
   if (p.images) {
     const std::string params = p.o.params.empty() ? defaultDetectorParamsPath() : p.o.params;
     std::ifstream in(params, std::ios::binary);
@@ -368,8 +371,9 @@ std::string campaignConfiguration(const Prepared& p) {
     bytes << in.rdbuf();
     char hash[17];
     std::snprintf(hash, sizeof hash, "%016llx", static_cast<unsigned long long>(fusion::fnv1a64(bytes.str())));
-    text += std::string("--params (FNV-1a of the file): ") + hash + "\n--msaa: " +
-            (p.o.msaa ? std::to_string(*p.o.msaa) : "render.msaa") + "\n--backend: " + p.o.backend + "\n";
+    text += std::string("--params (FNV-1a of the file): ") + hash +
+            "\n--msaa: " + (p.o.msaa ? std::to_string(*p.o.msaa) : "render.msaa") + "\n--backend: " + p.o.backend +
+            "\n";
   }
   return text;
 }
@@ -399,8 +403,7 @@ int monteCarlo(const std::vector<std::string>& args) {
     trajectory.emplace(buildTrajectory(p.loaded));
   });
   CampaignSpec spec;
-  spec.trajectory_s =
-      std::chrono::duration<double>(std::chrono::steady_clock::now() - trajectory_started).count();
+  spec.trajectory_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - trajectory_started).count();
   spec.out = p.o.out;
   spec.resume = p.o.resume;
   spec.runs = p.o.runs;
@@ -461,7 +464,8 @@ int dispatch(const std::string& command, const std::vector<std::string>& args) {
     if (command == "eval-detector") return evalDetectorCommand(args);
     if (command == "tune") return tuneCommand(args);
     if (launchedTasks() > 1)
-      throw ConfigError("'" + command + "' runs in one process: start it without mpirun or srun (montecarlo, "
+      throw ConfigError("'" + command +
+                        "' runs in one process: start it without mpirun or srun (montecarlo, "
                         "eval-detector and tune spread over MPI ranks)");
     if (command == "simulate") return simulateOrRun(args, Mode::Simulate);
     if (command == "run") return simulateOrRun(args, Mode::Run);

@@ -5,6 +5,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <filesystem>
 #include <functional>
 #include <iostream>
@@ -20,6 +21,7 @@
 #include "hybridnav/app/detector_commands.hpp"
 #include "hybridnav/app/detector_params.hpp"
 #include "hybridnav/app/image_video.hpp"
+#include "hybridnav/app/parallel.hpp"
 #include "hybridnav/app/results.hpp"
 #include "hybridnav/vision/evaluation.hpp"
 
@@ -317,29 +319,141 @@ std::string commandLine(const std::string& command, const std::vector<std::strin
   return line;
 }
 
-/// Evaluates `params` on a sequence and writes detector_summary.json,
-/// report.md, detections.csv and plots/ into `dir_file(name)`.
-EvaluationSummary evaluateAndWrite(const vision::Sequence& sequence, const RunInfo& base,
+// ------------------------------------------------------- frames over MPI ranks
+
+// A detection crosses between ranks member by member; a member added to
+// CornerDetection must be added to the messages below.
+struct CornerDetectionMembers {
+  vision::RunwayCorner corner;
+  Eigen::Vector2d uv;
+  Eigen::Matrix2d cov_px2;
+  double confidence;
+};
+static_assert(sizeof(CornerDetectionMembers) == sizeof(vision::CornerDetection),
+              "CornerDetection has another member: add it to encodeResults/decodeResults");
+
+template <typename T>
+void append(std::string& bytes, const T& value) {
+  bytes.append(reinterpret_cast<const char*>(&value), sizeof value);
+}
+template <typename T>
+T take(const std::string& bytes, std::size_t& at) {
+  if (at + sizeof(T) > bytes.size()) throw std::runtime_error("detector results: truncated message");
+  T value;
+  std::memcpy(&value, bytes.data() + at, sizeof value);
+  at += sizeof value;
+  return value;
+}
+
+/// results[detector][i] for the frames of one rank, as bytes (doubles bit for bit).
+std::string encodeResults(const std::vector<std::vector<vision::FrameResult>>& results) {
+  std::string bytes;
+  append(bytes, static_cast<std::uint64_t>(results.size()));
+  for (const auto& per_detector : results) {
+    append(bytes, static_cast<std::uint64_t>(per_detector.size()));
+    for (const vision::FrameResult& f : per_detector) {
+      append(bytes, static_cast<std::uint8_t>(f.tracking));
+      append(bytes, f.time_ms);
+      append(bytes, static_cast<std::uint64_t>(f.corners.size()));
+      for (const vision::CornerDetection& c : f.corners) {
+        append(bytes, static_cast<std::int32_t>(c.corner));
+        for (int i = 0; i < 2; ++i) append(bytes, c.uv[i]);
+        for (int i = 0; i < 4; ++i) append(bytes, c.cov_px2(i));
+        append(bytes, c.confidence);
+      }
+    }
+  }
+  return bytes;
+}
+
+std::vector<std::vector<vision::FrameResult>> decodeResults(const std::string& bytes) {
+  std::size_t at = 0;
+  std::vector<std::vector<vision::FrameResult>> results(take<std::uint64_t>(bytes, at));
+  for (auto& per_detector : results) {
+    per_detector.resize(take<std::uint64_t>(bytes, at));
+    for (vision::FrameResult& f : per_detector) {
+      f.tracking = take<std::uint8_t>(bytes, at) != 0;
+      f.time_ms = take<double>(bytes, at);
+      f.corners.resize(take<std::uint64_t>(bytes, at));
+      for (vision::CornerDetection& c : f.corners) {
+        c.corner = static_cast<vision::RunwayCorner>(take<std::int32_t>(bytes, at));
+        for (int i = 0; i < 2; ++i) c.uv[i] = take<double>(bytes, at);
+        for (int i = 0; i < 4; ++i) c.cov_px2(i) = take<double>(bytes, at);
+        c.confidence = take<double>(bytes, at);
+      }
+    }
+  }
+  return results;
+}
+
+/// vision::runDetectors with the frames shared among the ranks of the job:
+/// frame k to rank k mod N in cold mode, each rank on its own threads (each
+/// frame is detected alone, so the split changes nothing), the results
+/// gathered on rank 0 in frame order (empty on the other ranks). Tracking
+/// carries each frame's detection to the next: rank 0 runs every frame. An
+/// unreadable image on any rank is every rank's ConfigError.
+std::vector<std::vector<vision::FrameResult>> runDetectorsOnRanks(const World& world, const vision::Sequence& sequence,
+                                                                  const std::vector<vision::RunwayDetector>& detectors,
+                                                                  vision::RunOptions options) {
+  const bool share = options.mode == vision::EvaluationMode::Cold && world.size() > 1;
+  if (options.threads <= 0) options.threads = defaultThreads(world);
+  vision::Sequence mine = sequence;
+  if (share) {
+    mine.frames.clear();
+    for (std::size_t k = static_cast<std::size_t>(world.rank()); k < sequence.frames.size();
+         k += static_cast<std::size_t>(world.size()))
+      mine.frames.push_back(sequence.frames[k]);
+  }
+  std::vector<std::vector<vision::FrameResult>> results;
+  together(world, [&] {
+    if (!share && !world.root()) return;
+    try {
+      results = vision::runDetectors(mine, detectors, options);
+    } catch (const std::runtime_error& e) {
+      throw ConfigError(e.what());
+    }
+  });
+  if (!share) return results;
+  const std::vector<std::string> parts = world.gather(encodeResults(results));
+  results.clear();
+  if (!world.root()) return results;
+  results.assign(detectors.size(), std::vector<vision::FrameResult>(sequence.frames.size()));
+  for (std::size_t r = 0; r < parts.size(); ++r) {
+    const auto part = decodeResults(parts[r]);
+    for (std::size_t d = 0; d < detectors.size(); ++d)
+      for (std::size_t i = 0; i < part.at(d).size(); ++i) results[d][r + i * parts.size()] = part[d][i];
+  }
+  return results;
+}
+
+/// Progress of one rank: "label rank R/N: 40%" under MPI.
+std::function<void(double)> rankProgress(const World& world, const std::string& label, bool quiet) {
+  return progressPrinter(world.mpi() ? label + " " + world.label() : label, quiet);
+}
+
+/// Evaluates `params` on a sequence (its frames shared among the ranks) and
+/// rank 0 writes detector_summary.json, report.md, detections.csv and plots/
+/// into `file(name)`. The summary is rank 0's; the other ranks get an empty one.
+EvaluationSummary evaluateAndWrite(const World& world, const vision::Sequence& sequence, const RunInfo& base,
                                    const vision::RunOptions& options,
                                    const std::function<std::string(const std::string&)>& file,
                                    const std::string& command_line, bool quiet) {
   const auto started = std::chrono::steady_clock::now();
-  std::vector<vision::FrameResult> results;
-  try {
-    results = vision::runDetector(sequence, vision::RunwayDetector(base.params), options);
-  } catch (const std::runtime_error& e) {
-    throw ConfigError(e.what());
-  }
-  const auto frames = vision::evaluatedFrames(sequence, results);
-  const EvaluationSummary summary = vision::summarize(frames);
-  const auto matched = vision::matchedCorners(frames);
-  RunInfo info = base;
-  info.visibility = sequence.visibility;
-  info.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
-  writeTextFile(file("detector_summary.json"), summaryJson(summary, info));
-  writeDetectionsCsv(file("detections.csv"), matched);
-  writeTextFile(file("report.md"),
-                reportMarkdown(summary, info, command_line) + evaluationFigures(file("plots"), matched, quiet));
+  const auto all = runDetectorsOnRanks(world, sequence, {vision::RunwayDetector(base.params)}, options);
+  const std::vector<vision::FrameResult> results = all.empty() ? std::vector<vision::FrameResult>{} : all.front();
+  EvaluationSummary summary;
+  onRoot(world, [&] {
+    const auto frames = vision::evaluatedFrames(sequence, results);
+    summary = vision::summarize(frames);
+    const auto matched = vision::matchedCorners(frames);
+    RunInfo info = base;
+    info.visibility = sequence.visibility;
+    info.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
+    writeTextFile(file("detector_summary.json"), summaryJson(summary, info));
+    writeDetectionsCsv(file("detections.csv"), matched);
+    writeTextFile(file("report.md"),
+                  reportMarkdown(summary, info, command_line) + evaluationFigures(file("plots"), matched, quiet));
+  });
   return summary;
 }
 
@@ -370,43 +484,56 @@ std::string evalHelp() {
 }  // namespace
 
 int evalDetectorCommand(const std::vector<std::string>& args) {
+  const World& world = World::get();
   std::string frames, out, params_file, mode = "cold";
   double track_sigma = 3.0;
   long threads = 0;
-  bool quiet = false;
-  Arguments a;
-  a.text("--frames", &frames).text("--out", &out).text("--params", &params_file).text("--mode", &mode);
-  a.number("--track-sigma", 0.01, 1000.0, &track_sigma).integer("--threads", 0, 256, &threads).flag("--quiet", &quiet);
-  a.parse(args);
-  if (a.help()) {
-    std::cout << evalHelp();
+  bool quiet = false, help = false;
+  RunInfo info;
+  vision::Sequence sequence;
+  together(world, [&] {
+    Arguments a;
+    a.text("--frames", &frames).text("--out", &out).text("--params", &params_file).text("--mode", &mode);
+    a.number("--track-sigma", 0.01, 1000.0, &track_sigma)
+        .integer("--threads", 0, 256, &threads)
+        .flag("--quiet", &quiet);
+    a.parse(args);
+    help = a.help();
+    if (help) return;
+    if (frames.empty()) throw ConfigError("eval-detector: --frames DIR is required (see --help)");
+    if (out.empty()) throw ConfigError("eval-detector: --out DIR is required (see --help)");
+    if (mode != "cold" && mode != "track") throw ConfigError("--mode '" + mode + "': accepted cold or track");
+    info.frames_dir = frames;
+    info.mode = mode;
+    info.track_sigma_px = track_sigma;
+    info.params_file = params_file.empty() ? defaultDetectorParamsPath() : params_file;
+    info.params = loadDetectorParams(info.params_file);
+    sequence = loadSequenceOrFail(frames);
+  });
+  if (help) {
+    if (world.root()) std::cout << evalHelp();
     return 0;
   }
-  if (frames.empty()) throw ConfigError("eval-detector: --frames DIR is required (see --help)");
-  if (out.empty()) throw ConfigError("eval-detector: --out DIR is required (see --help)");
-  if (mode != "cold" && mode != "track") throw ConfigError("--mode '" + mode + "': accepted cold or track");
-  RunInfo info;
-  info.frames_dir = frames;
-  info.mode = mode;
-  info.track_sigma_px = track_sigma;
-  info.params_file = params_file.empty() ? defaultDetectorParamsPath() : params_file;
-  info.params = loadDetectorParams(info.params_file);
-  const vision::Sequence sequence = loadSequenceOrFail(frames);
-  ResultDir dir(out);
+  std::optional<ResultDir> dir;
+  onRoot(world, [&] { dir.emplace(out); });
+  auto file = [&](const std::string& name) { return dir ? dir->file(name) : std::string(); };
   vision::RunOptions options;
   options.mode = mode == "track" ? vision::EvaluationMode::Track : vision::EvaluationMode::Cold;
   options.track_sigma_px = track_sigma;
   options.threads = static_cast<int>(threads);
-  options.progress = progressPrinter("eval-detector", quiet);
-  const EvaluationSummary s = evaluateAndWrite(
-      sequence, info, options, [&](const std::string& name) { return dir.file(name); },
-      commandLine("eval-detector", args), quiet);
-  writeDetectorParams(dir.file("params_used.yaml"), info.params, "Detector parameters used by eval-detector");
-  dir.commit("eval-detector");
-  if (!quiet)
-    std::fprintf(stderr, "eval-detector: detection %.2f %%, RMS %.3f px, p95 %.3f px, gross %.2f %%; wrote %s\n",
-                 100.0 * s.overall.detection_rate, s.overall.rms_px, s.overall.p95_px, 100.0 * s.overall.gross_rate,
-                 dir.finalPath().c_str());
+  options.progress = rankProgress(world, "eval-detector", quiet);
+  if (world.size() > 1 && mode == "track" && world.root() && !quiet)
+    std::fprintf(stderr, "eval-detector: tracking runs the frames in order: rank 0 runs all of them\n");
+  const EvaluationSummary s =
+      evaluateAndWrite(world, sequence, info, options, file, commandLine("eval-detector", args), quiet);
+  onRoot(world, [&] {
+    writeDetectorParams(file("params_used.yaml"), info.params, "Detector parameters used by eval-detector");
+    dir->commit("eval-detector");
+    if (!quiet)
+      std::fprintf(stderr, "eval-detector: detection %.2f %%, RMS %.3f px, p95 %.3f px, gross %.2f %%; wrote %s\n",
+                   100.0 * s.overall.detection_rate, s.overall.rms_px, s.overall.p95_px, 100.0 * s.overall.gross_rate,
+                   dir->finalPath().c_str());
+  });
   return 0;
 }
 
@@ -573,197 +700,233 @@ TuneScore tuneScore(const EvaluationSummary& summary) {
   return t;
 }
 
-int tuneCommand(const std::vector<std::string>& args) {
-  std::string frames, out, grid_file, params_file, score_frames;
+namespace {
+
+/// tune's options, sequences and combinations, the same on every rank.
+struct TuneSetup {
+  bool help = false, quiet = false;
+  std::string out, grid_file;
   long every = 1, threads = 0;
-  bool quiet = false;
+  std::vector<GridAxis> grid;
+  vision::DetectorParams base;
+  std::vector<vision::Sequence> sequences;
+  std::optional<vision::Sequence> heldout;
+  std::vector<Combination> combos;
+  std::vector<vision::RunwayDetector> detectors;  ///< one per distinct detector run
+  std::vector<std::string> skipped;               ///< invalid combinations
+};
+
+TuneSetup tuneSetup(const std::vector<std::string>& args) {
+  TuneSetup t;
+  std::string frames, params_file, score_frames;
   Arguments a;
-  a.text("--frames", &frames).text("--out", &out).text("--grid", &grid_file).text("--params", &params_file);
-  a.text("--score-frames", &score_frames).integer("--every", 1, 100000, &every).integer("--threads", 0, 256, &threads);
-  a.flag("--quiet", &quiet);
+  a.text("--frames", &frames).text("--out", &t.out).text("--grid", &t.grid_file).text("--params", &params_file);
+  a.text("--score-frames", &score_frames)
+      .integer("--every", 1, 100000, &t.every)
+      .integer("--threads", 0, 256, &t.threads);
+  a.flag("--quiet", &t.quiet);
   a.parse(args);
-  if (a.help()) {
-    std::cout << tuneHelp();
-    return 0;
-  }
+  t.help = a.help();
+  if (t.help) return t;
   const std::vector<std::string> dirs = splitList(frames);
   if (dirs.empty()) throw ConfigError("tune: --frames DIR[,DIR2...] is required (see --help)");
-  if (out.empty()) throw ConfigError("tune: --out DIR is required (see --help)");
-  const std::vector<GridAxis> grid = grid_file.empty() ? defaultGrid() : loadGrid(grid_file);
-  const vision::DetectorParams base = paramsOrDefault(params_file);
-  std::vector<vision::Sequence> sequences;
+  if (t.out.empty()) throw ConfigError("tune: --out DIR is required (see --help)");
+  t.grid = t.grid_file.empty() ? defaultGrid() : loadGrid(t.grid_file);
+  t.base = paramsOrDefault(params_file);
   for (const auto& d : dirs) {
     vision::Sequence s = loadSequenceOrFail(d);
-    if (every > 1) {
+    if (t.every > 1) {
       std::vector<vision::SequenceFrame> kept;
-      for (std::size_t i = 0; i < s.frames.size(); i += static_cast<std::size_t>(every)) kept.push_back(s.frames[i]);
+      for (std::size_t i = 0; i < s.frames.size(); i += static_cast<std::size_t>(t.every)) kept.push_back(s.frames[i]);
       s.frames = std::move(kept);
     }
-    sequences.push_back(std::move(s));
+    t.sequences.push_back(std::move(s));
   }
-  std::optional<vision::Sequence> heldout;
-  if (!score_frames.empty()) heldout = loadSequenceOrFail(score_frames);
+  if (!score_frames.empty()) t.heldout = loadSequenceOrFail(score_frames);
 
   // Every combination; those differing only in covariance_scale share one detector run.
   std::size_t total = 1;
-  for (const auto& g : grid) total *= g.values.size();
+  for (const auto& g : t.grid) total *= g.values.size();
   if (total > 5000)
-    throw ConfigError((grid_file.empty() ? "--grid" : grid_file) + ": " + std::to_string(total) +
+    throw ConfigError((t.grid_file.empty() ? "--grid" : t.grid_file) + ": " + std::to_string(total) +
                       " combinations (accepted: at most 5000)");
-  std::vector<Combination> combos;
-  std::vector<vision::RunwayDetector> detectors;
-  std::vector<std::string> skipped;
-  std::vector<std::size_t> index(grid.size(), 0);
+  std::vector<std::size_t> index(t.grid.size(), 0);
   std::vector<double> base_values;  // each axis' value in the base parameters
-  for (const auto& g : grid) base_values.push_back(vision::getParameter(base, g.name));
+  for (const auto& g : t.grid) base_values.push_back(vision::getParameter(t.base, g.name));
   for (std::size_t k = 0; k < total; ++k) {
     Combination c;
-    c.params = base;
-    for (std::size_t g = 0, rest = k; g < grid.size(); ++g) {
+    c.params = t.base;
+    for (std::size_t g = 0, rest = k; g < t.grid.size(); ++g) {
       // The last axis varies fastest.
-      const std::size_t gi = grid.size() - 1 - g;
-      index[gi] = rest % grid[gi].values.size();
-      rest /= grid[gi].values.size();
+      const std::size_t gi = t.grid.size() - 1 - g;
+      index[gi] = rest % t.grid[gi].values.size();
+      rest /= t.grid[gi].values.size();
     }
-    for (std::size_t g = 0; g < grid.size(); ++g) {
-      c.values.push_back(grid[g].values[index[g]]);
-      vision::setParameter(c.params, grid[g].name, c.values.back());
+    for (std::size_t g = 0; g < t.grid.size(); ++g) {
+      c.values.push_back(t.grid[g].values[index[g]]);
+      vision::setParameter(c.params, t.grid[g].name, c.values.back());
       if (c.values.back() != base_values[g]) ++c.changed;
     }
     try {
       vision::validate(c.params);
     } catch (const std::invalid_argument& e) {
-      skipped.push_back(e.what());
+      t.skipped.push_back(e.what());
       continue;
     }
     // The detector run: these parameters with the base covariance_scale.
     vision::DetectorParams run_params = c.params;
-    run_params.covariance_scale = base.covariance_scale;
-    c.cov_factor = c.params.covariance_scale / base.covariance_scale;
-    std::size_t run = detectors.size();
-    for (std::size_t r = 0; r < detectors.size(); ++r) {
-      const auto& p = detectors[r].params();
+    run_params.covariance_scale = t.base.covariance_scale;
+    c.cov_factor = c.params.covariance_scale / t.base.covariance_scale;
+    std::size_t run = t.detectors.size();
+    for (std::size_t r = 0; r < t.detectors.size(); ++r) {
+      const auto& p = t.detectors[r].params();
       bool same = true;
       for (const auto& info : vision::parameterTable()) same = same && p.*info.member == run_params.*info.member;
       if (same) run = r;
     }
-    if (run == detectors.size()) detectors.emplace_back(run_params);
+    if (run == t.detectors.size()) t.detectors.emplace_back(run_params);
     c.run = run;
-    combos.push_back(c);
+    t.combos.push_back(c);
   }
-  if (combos.empty())
-    throw ConfigError((grid_file.empty() ? "--grid" : grid_file) + ": no valid combination (" +
-                      (skipped.empty() ? "empty grid" : skipped.front()) + ")");
-  ResultDir dir(out);
+  if (t.combos.empty())
+    throw ConfigError((t.grid_file.empty() ? "--grid" : t.grid_file) + ": no valid combination (" +
+                      (t.skipped.empty() ? "empty grid" : t.skipped.front()) + ")");
+  return t;
+}
+
+}  // namespace
+
+int tuneCommand(const std::vector<std::string>& args) {
+  const World& world = World::get();
+  TuneSetup setup;
+  together(world, [&] { setup = tuneSetup(args); });
+  if (setup.help) {
+    if (world.root()) std::cout << tuneHelp();
+    return 0;
+  }
+  const bool quiet = setup.quiet;
+  const long every = setup.every, threads = setup.threads;
+  const std::vector<GridAxis>& grid = setup.grid;
+  const std::vector<vision::Sequence>& sequences = setup.sequences;
+  const std::optional<vision::Sequence>& heldout = setup.heldout;
+  const std::vector<vision::RunwayDetector>& detectors = setup.detectors;
+  const std::vector<std::string>& skipped = setup.skipped;
+  std::vector<Combination>& combos = setup.combos;
+  std::optional<ResultDir> dir;
+  onRoot(world, [&] { dir.emplace(setup.out); });
+  auto file = [&](const std::string& name) { return dir ? dir->file(name) : std::string(); };
   const auto started = std::chrono::steady_clock::now();
-  if (!quiet)
+  if (!quiet && world.root())
     std::fprintf(stderr, "tune: %zu combinations (%zu detector runs, %zu invalid skipped) on %zu sequence(s)\n",
                  combos.size(), detectors.size(), skipped.size(), sequences.size());
-  // results[run] = evaluated frames of every tuning sequence, pooled.
+  // results[run] = evaluated frames of every tuning sequence, pooled (on rank 0).
   std::vector<std::vector<vision::EvaluatedFrame>> pooled(detectors.size());
   for (std::size_t s = 0; s < sequences.size(); ++s) {
     vision::RunOptions options;
     options.threads = static_cast<int>(threads);
-    options.progress = progressPrinter("tune " + sequences[s].dir, quiet);
-    std::vector<std::vector<vision::FrameResult>> results;
-    try {
-      results = vision::runDetectors(sequences[s], detectors, options);
-    } catch (const std::runtime_error& e) {
-      throw ConfigError(e.what());
-    }
-    for (std::size_t r = 0; r < detectors.size(); ++r) {
+    options.progress = rankProgress(world, "tune " + sequences[s].dir, quiet);
+    const auto results = runDetectorsOnRanks(world, sequences[s], detectors, options);
+    for (std::size_t r = 0; r < results.size(); ++r) {
       auto frames_r = vision::evaluatedFrames(sequences[s], results[r]);
       pooled[r].insert(pooled[r].end(), frames_r.begin(), frames_r.end());
     }
   }
-  for (Combination& c : combos) {
-    std::vector<vision::EvaluatedFrame> frames_c = pooled[c.run];
-    if (c.cov_factor != 1.0)
-      for (auto& f : frames_c)
-        for (auto& d : f.result.corners) d.cov_px2 *= c.cov_factor;
-    c.summary = vision::summarize(frames_c);
-    const TuneScore t = tuneScore(c.summary);
-    c.feasible = t.feasible;
-    c.score = t.score;
-  }
+  // Rank 0 scores the combinations, writes the tuning files and says which is best.
   std::size_t best = 0;
-  for (std::size_t k = 1; k < combos.size(); ++k)
-    if (better(combos[k], combos[best])) best = k;
-  const Combination& chosen = combos[best];
-
-  {
-    std::string header;
-    for (const auto& g : grid) header += g.name + ",";
-    header +=
-        "detection_rate,rms_px,p95_px,max_px,gross_rate,nees_per_dof,p95_below_4km_px,rms_below_4km_px,"
-        "four_corner_rate,false_detection_frames,time_ms_mean,feasible,score,best";
-    CsvWriter csv(dir.file("tuning.csv"), header);
-    for (std::size_t k = 0; k < combos.size(); ++k) {
-      const Combination& c = combos[k];
-      const ErrorStats& o = c.summary.overall;
-      std::vector<double> row = c.values;
-      row.insert(row.end(), {o.detection_rate, o.rms_px, o.p95_px, o.max_px, o.gross_rate, o.nees_per_dof,
-                             c.summary.below_4km.p95_px, c.summary.below_4km.rms_px, c.summary.four_corner_rate,
-                             static_cast<double>(c.summary.false_detection_frames), c.summary.time_ms_mean,
-                             c.feasible ? 1.0 : 0.0, c.score, k == best ? 1.0 : 0.0});
-      csv.row(row, 8);
-    }
-    csv.close();
-  }
   const std::string command_line = commandLine("tune", args);
-  writeDetectorParams(dir.file("best_params.yaml"), chosen.params,
-                      "Best detector parameters of `" + command_line +
-                          "`\n(score: maximum detection rate with gross "
-                          "<= 0.5 %, RMS and p95 below 4 km <= 0.7 and 1.5 px; ties by RMS)");
-  const double wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
   std::ostringstream md;
-  md << "# Detector tuning\n\n`" << command_line << "`\n\n"
-     << "- tuning sequences (pooled, cold mode" << (every > 1 ? ", one frame in " + std::to_string(every) : "")
-     << "): ";
-  for (const auto& s : sequences) md << "`" << s.dir << "` (" << s.frames.size() << " frames, " << s.visibility << ") ";
-  md << "\n- " << combos.size() << " combinations, " << detectors.size() << " detector runs, " << skipped.size()
-     << " invalid combinations skipped" << (skipped.empty() ? "" : " (e.g. " + skipped.front() + ")") << "; "
-     << fixed(wall_s, 1) << " s\n"
-     << "- score: feasible when gross <= 0.5 %, RMS and p95 below 4 km <= 0.7 and 1.5 px; score = detection rate "
-        "if feasible, "
-        "detection rate - 1 otherwise; ties by RMS, then NEES per dof nearest 1\n"
-     << "- best: " << (chosen.feasible ? "feasible" : "**no feasible combination**, the best infeasible one") << "\n\n"
-     << "| parameter | value |\n|---|---:|\n";
-  for (std::size_t g = 0; g < grid.size(); ++g) md << "| " << grid[g].name << " | " << jsonNumber(chosen.values[g]) << " |\n";
-  const ErrorStats& o = chosen.summary.overall;
-  const double consistent_scale = chosen.params.covariance_scale * o.nees_per_dof;
-  md << "\nOn the tuning sequences: detection " << percent(o.detection_rate) << ", RMS " << fixed(o.rms_px, 3)
-     << " px, p95 " << fixed(o.p95_px, 3) << " px, RMS below 4 km " << fixed(chosen.summary.below_4km.rms_px, 3)
-     << " px, p95 below 4 km " << fixed(chosen.summary.below_4km.p95_px, 3)
-     << " px, gross " << percent(o.gross_rate) << ", NEES per dof " << fixed(o.nees_per_dof, 2) << " (covariance_scale "
-     << jsonNumber(consistent_scale, 3) << " would give exactly 1).\n\n";
-  std::vector<std::size_t> order(combos.size());
-  for (std::size_t k = 0; k < order.size(); ++k) order[k] = k;
-  std::sort(order.begin(), order.end(), [&](std::size_t x, std::size_t y) { return better(combos[x], combos[y]); });
-  md << "## Ten best combinations\n\n|";
-  for (const auto& g : grid) md << " " << g.name << " |";
-  md << " detection | RMS (px) | p95 (px) | gross | NEES/dof | feasible |\n|";
-  for (std::size_t g = 0; g < grid.size() + 6; ++g) md << "---:|";
-  md << "\n";
-  for (std::size_t k = 0; k < std::min<std::size_t>(10, order.size()); ++k) {
-    const Combination& c = combos[order[k]];
-    md << "|";
-    for (double v : c.values) md << " " << jsonNumber(v) << " |";
-    md << " " << percent(c.summary.overall.detection_rate) << " | " << fixed(c.summary.overall.rms_px, 3) << " | "
-       << fixed(c.summary.overall.p95_px, 3) << " | " << percent(c.summary.overall.gross_rate) << " | "
-       << fixed(c.summary.overall.nees_per_dof, 2) << " | " << (c.feasible ? "yes" : "no") << " |\n";
-  }
+  onRoot(world, [&] {
+    for (Combination& c : combos) {
+      std::vector<vision::EvaluatedFrame> frames_c = pooled[c.run];
+      if (c.cov_factor != 1.0)
+        for (auto& f : frames_c)
+          for (auto& d : f.result.corners) d.cov_px2 *= c.cov_factor;
+      c.summary = vision::summarize(frames_c);
+      const TuneScore t = tuneScore(c.summary);
+      c.feasible = t.feasible;
+      c.score = t.score;
+    }
+    for (std::size_t k = 1; k < combos.size(); ++k)
+      if (better(combos[k], combos[best])) best = k;
+    const Combination& chosen = combos[best];
+
+    {
+      std::string header;
+      for (const auto& g : grid) header += g.name + ",";
+      header +=
+          "detection_rate,rms_px,p95_px,max_px,gross_rate,nees_per_dof,p95_below_4km_px,rms_below_4km_px,"
+          "four_corner_rate,false_detection_frames,time_ms_mean,feasible,score,best";
+      CsvWriter csv(file("tuning.csv"), header);
+      for (std::size_t k = 0; k < combos.size(); ++k) {
+        const Combination& c = combos[k];
+        const ErrorStats& o = c.summary.overall;
+        std::vector<double> row = c.values;
+        row.insert(row.end(), {o.detection_rate, o.rms_px, o.p95_px, o.max_px, o.gross_rate, o.nees_per_dof,
+                               c.summary.below_4km.p95_px, c.summary.below_4km.rms_px, c.summary.four_corner_rate,
+                               static_cast<double>(c.summary.false_detection_frames), c.summary.time_ms_mean,
+                               c.feasible ? 1.0 : 0.0, c.score, k == best ? 1.0 : 0.0});
+        csv.row(row, 8);
+      }
+      csv.close();
+    }
+    writeDetectorParams(file("best_params.yaml"), chosen.params,
+                        "Best detector parameters of `" + command_line +
+                            "`\n(score: maximum detection rate with gross "
+                            "<= 0.5 %, RMS and p95 below 4 km <= 0.7 and 1.5 px; ties by RMS)");
+    const double wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
+    md << "# Detector tuning\n\n`" << command_line << "`\n\n"
+       << "- tuning sequences (pooled, cold mode" << (every > 1 ? ", one frame in " + std::to_string(every) : "")
+       << "): ";
+    for (const auto& s : sequences)
+      md << "`" << s.dir << "` (" << s.frames.size() << " frames, " << s.visibility << ") ";
+    md << "\n- " << combos.size() << " combinations, " << detectors.size() << " detector runs, " << skipped.size()
+       << " invalid combinations skipped" << (skipped.empty() ? "" : " (e.g. " + skipped.front() + ")") << "; "
+       << fixed(wall_s, 1) << " s\n"
+       << "- score: feasible when gross <= 0.5 %, RMS and p95 below 4 km <= 0.7 and 1.5 px; score = detection rate "
+          "if feasible, "
+          "detection rate - 1 otherwise; ties by RMS, then NEES per dof nearest 1\n"
+       << "- best: " << (chosen.feasible ? "feasible" : "**no feasible combination**, the best infeasible one")
+       << "\n\n"
+       << "| parameter | value |\n|---|---:|\n";
+    for (std::size_t g = 0; g < grid.size(); ++g)
+      md << "| " << grid[g].name << " | " << jsonNumber(chosen.values[g]) << " |\n";
+    const ErrorStats& o = chosen.summary.overall;
+    const double consistent_scale = chosen.params.covariance_scale * o.nees_per_dof;
+    md << "\nOn the tuning sequences: detection " << percent(o.detection_rate) << ", RMS " << fixed(o.rms_px, 3)
+       << " px, p95 " << fixed(o.p95_px, 3) << " px, RMS below 4 km " << fixed(chosen.summary.below_4km.rms_px, 3)
+       << " px, p95 below 4 km " << fixed(chosen.summary.below_4km.p95_px, 3) << " px, gross " << percent(o.gross_rate)
+       << ", NEES per dof " << fixed(o.nees_per_dof, 2) << " (covariance_scale " << jsonNumber(consistent_scale, 3)
+       << " would give exactly 1).\n\n";
+    std::vector<std::size_t> order(combos.size());
+    for (std::size_t k = 0; k < order.size(); ++k) order[k] = k;
+    std::sort(order.begin(), order.end(), [&](std::size_t x, std::size_t y) { return better(combos[x], combos[y]); });
+    md << "## Ten best combinations\n\n|";
+    for (const auto& g : grid) md << " " << g.name << " |";
+    md << " detection | RMS (px) | p95 (px) | gross | NEES/dof | feasible |\n|";
+    for (std::size_t g = 0; g < grid.size() + 6; ++g) md << "---:|";
+    md << "\n";
+    for (std::size_t k = 0; k < std::min<std::size_t>(10, order.size()); ++k) {
+      const Combination& c = combos[order[k]];
+      md << "|";
+      for (double v : c.values) md << " " << jsonNumber(v) << " |";
+      md << " " << percent(c.summary.overall.detection_rate) << " | " << fixed(c.summary.overall.rms_px, 3) << " | "
+         << fixed(c.summary.overall.p95_px, 3) << " | " << percent(c.summary.overall.gross_rate) << " | "
+         << fixed(c.summary.overall.nees_per_dof, 2) << " | " << (c.feasible ? "yes" : "no") << " |\n";
+    }
+    if (heldout) fs::create_directories(file("heldout"));
+  });
+  best = std::stoul(world.broadcast(std::to_string(best)));
+  const Combination& chosen = combos[best];
   if (heldout) {
-    fs::create_directories(dir.file("heldout"));
     RunInfo info;
     info.frames_dir = heldout->dir;
-    info.params_file = dir.finalPath() + "/best_params.yaml";
+    info.params_file = dir ? dir->finalPath() + "/best_params.yaml" : "";
     info.params = chosen.params;
     vision::RunOptions options;
     options.threads = static_cast<int>(threads);
-    options.progress = progressPrinter("tune held-out " + heldout->dir, quiet);
+    options.progress = rankProgress(world, "tune held-out " + heldout->dir, quiet);
     const EvaluationSummary h = evaluateAndWrite(
-        *heldout, info, options, [&](const std::string& name) { return dir.file("heldout/" + name); },
+        world, *heldout, info, options, [&](const std::string& name) { return file("heldout/" + name); },
         command_line + "  (held-out evaluation of best_params.yaml)", quiet);
     const Acceptance acc = acceptance(h);
     md << "\n## Held-out sequence\n\n`" << heldout->dir << "` (" << h.frames << " frames, " << heldout->visibility
@@ -773,11 +936,14 @@ int tuneCommand(const std::vector<std::string>& args) {
        << ", NEES per dof " << fixed(h.overall.nees_per_dof, 2) << ": " << (acc.all() ? "**pass**" : "**FAIL**")
        << " (details in [heldout/report.md](heldout/report.md)).\n";
   }
-  writeTextFile(dir.file("report.md"), md.str() + tradeoffFigure(dir.file("plots"), combos, chosen, quiet));
-  dir.commit("tune");
-  if (!quiet)
-    std::fprintf(stderr, "tune: best detection %.2f %% (RMS %.3f px, %s); wrote %s\n", 100.0 * o.detection_rate,
-                 o.rms_px, chosen.feasible ? "feasible" : "infeasible", dir.finalPath().c_str());
+  onRoot(world, [&] {
+    writeTextFile(file("report.md"), md.str() + tradeoffFigure(file("plots"), combos, chosen, quiet));
+    dir->commit("tune");
+    const ErrorStats& o = chosen.summary.overall;
+    if (!quiet)
+      std::fprintf(stderr, "tune: best detection %.2f %% (RMS %.3f px, %s); wrote %s\n", 100.0 * o.detection_rate,
+                   o.rms_px, chosen.feasible ? "feasible" : "infeasible", dir->finalPath().c_str());
+  });
   return 0;
 }
 

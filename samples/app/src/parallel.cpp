@@ -31,7 +31,9 @@ bool launchedByMpi() {
 }
 /// srun started several tasks of one step (SLURM_STEP_ID is set in the tasks of
 /// srun, not in the batch script itself).
-long slurmStepTasks() { return std::getenv("SLURM_STEP_ID") ? environmentNumber("SLURM_STEP_NUM_TASKS") : 0; }
+long slurmStepTasks() {
+  return std::getenv("SLURM_STEP_ID") ? environmentNumber("SLURM_STEP_NUM_TASKS") : 0;
+}
 
 #if HYBRIDNAV_HAVE_MPI
 /// Waits for a non-blocking collective, sleeping between tests (see the header).
@@ -102,8 +104,7 @@ std::vector<std::string> World::gather(const std::string& bytes) const {
     const auto mine = static_cast<unsigned long long>(bytes.size());
     std::vector<unsigned long long> sizes(root() ? static_cast<std::size_t>(size_) : 0);
     MPI_Request request;
-    MPI_Igather(&mine, 1, MPI_UNSIGNED_LONG_LONG, sizes.data(), 1, MPI_UNSIGNED_LONG_LONG, 0, MPI_COMM_WORLD,
-                &request);
+    MPI_Igather(&mine, 1, MPI_UNSIGNED_LONG_LONG, sizes.data(), 1, MPI_UNSIGNED_LONG_LONG, 0, MPI_COMM_WORLD, &request);
     waitGently(request);
     std::vector<int> counts, offsets;
     std::string all;
@@ -188,7 +189,8 @@ void together(const World& world, const std::function<void()>& step) {
   if (world.root()) {
     const auto all = world.gather(mine);
     for (std::size_t r = 0; r < all.size() && verdict.empty(); ++r)
-      if (!all[r].empty()) verdict = r == 0 ? all[r] : all[r].substr(0, 1) + "rank " + std::to_string(r) + ": " + all[r].substr(1);
+      if (!all[r].empty())
+        verdict = r == 0 ? all[r] : all[r].substr(0, 1) + "rank " + std::to_string(r) + ": " + all[r].substr(1);
   } else {
     world.gather(mine);
   }

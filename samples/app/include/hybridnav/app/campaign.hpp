@@ -92,9 +92,9 @@ class Campaign {
  private:
   std::string recordPath(std::uint64_t seed) const;
   std::string campaignKey() const;
-  void prepareFolder();                                ///< rank 0
-  std::vector<std::uint64_t> seedsToRun() const;       ///< rank 0
-  void writeManifest(const std::string& completion);   ///< rank 0
+  void prepareFolder();                               ///< rank 0
+  std::vector<std::uint64_t> seedsToRun() const;      ///< rank 0
+  void writeManifest(const std::string& completion);  ///< rank 0
 
   const World& world_;
   CampaignSpec spec_;
