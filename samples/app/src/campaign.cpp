@@ -1,5 +1,6 @@
 #include "hybridnav/app/campaign.hpp"
 
+#include <time.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -28,6 +29,12 @@ constexpr const char* kRuns = "runs";
 using Clock = std::chrono::steady_clock;
 double secondsSince(Clock::time_point t) {
   return std::chrono::duration<double>(Clock::now() - t).count();
+}
+
+double clock_s(clockid_t id) {
+  timespec t{};
+  clock_gettime(id, &t);
+  return static_cast<double>(t.tv_sec) + 1e-9 * static_cast<double>(t.tv_nsec);
 }
 
 /// Seconds since this process started (/proc/self/stat field 22, in clock
@@ -115,7 +122,8 @@ struct RankReport {
   std::vector<std::uint64_t> finished;
   std::vector<std::pair<std::uint64_t, std::string>> failed;
   std::string fatal;
-  std::vector<std::pair<std::string, double>> phases;
+  std::vector<std::pair<std::string, PhaseTime>> phases;
+  std::size_t runs_done = 0;
   int threads = 0;
 
   std::string encode() const {
@@ -123,7 +131,9 @@ struct RankReport {
     for (const auto s : finished) o << "finished " << s << "\n";
     for (const auto& [s, m] : failed) o << "failed " << s << " " << oneLine(m) << "\n";
     if (!fatal.empty()) o << "fatal " << oneLine(fatal) << "\n";
-    for (const auto& [name, t] : phases) o << "phase " << name << " " << jsonNumber(t) << "\n";
+    for (const auto& [name, t] : phases)
+      o << "phase " << name << " " << jsonNumber(t.wall_s) << " " << jsonNumber(t.cpu_s) << "\n";
+    o << "runs_done " << runs_done << "\n";
     o << "threads " << threads << "\n";
     return o.str();
   }
@@ -144,9 +154,11 @@ struct RankReport {
       } else if (kind == "fatal") {
         std::getline(in >> std::ws, r.fatal);
       } else if (kind == "phase") {
-        double t = 0.0;
-        in >> rest >> t;
+        PhaseTime t;
+        in >> rest >> t.wall_s >> t.cpu_s;
         r.phases.emplace_back(rest, t);
+      } else if (kind == "runs_done") {
+        in >> r.runs_done;
       } else if (kind == "threads") {
         in >> r.threads;
       }
@@ -160,6 +172,12 @@ struct RankReport {
 };
 
 }  // namespace
+
+PhaseTimer::PhaseTimer() : wall0_s_(clock_s(CLOCK_MONOTONIC)), cpu0_s_(clock_s(CLOCK_PROCESS_CPUTIME_ID)) {}
+
+PhaseTime PhaseTimer::elapsed() const {
+  return {clock_s(CLOCK_MONOTONIC) - wall0_s_, clock_s(CLOCK_PROCESS_CPUTIME_ID) - cpu0_s_};
+}
 
 std::string programVersion() {
   return std::string(HYBRIDNAV_VERSION) + " (commit " + HYBRIDNAV_COMMIT + ")";
@@ -321,8 +339,9 @@ std::vector<std::uint64_t> Campaign::seedsToRun() const {
 void Campaign::run(const fusion::Scenario& scenario, const fusion::Trajectory& trajectory,
                    const fusion::RunOptions& options, const CampaignTestHooks& hooks) {
   RankReport report;
-  report.phases.emplace_back("startup", processAge_s() - spec_.trajectory_s);
-  report.phases.emplace_back("trajectory", spec_.trajectory_s);
+  report.phases.emplace_back("startup", PhaseTime{processAge_s() - spec_.trajectory.wall_s,
+                                                  clock_s(CLOCK_PROCESS_CPUTIME_ID) - spec_.trajectory.cpu_s});
+  report.phases.emplace_back("trajectory", spec_.trajectory);
   std::vector<std::uint64_t> todo;
   onRoot(world_, [&] {
     dir_->keepUnfinished();  // from now on DIR.partial holds runs
@@ -339,6 +358,7 @@ void Campaign::run(const fusion::Scenario& scenario, const fusion::Trajectory& t
     mine.push_back(todo[i]);
 
   const auto started = Clock::now();
+  const PhaseTimer runs_time;
   const std::string key = campaignKey(), label = world_.label();
   fusion::SeedRunOptions seed_options;
   seed_options.threads = spec_.threads > 0 ? spec_.threads : defaultThreads(world_);
@@ -384,20 +404,20 @@ void Campaign::run(const fusion::Scenario& scenario, const fusion::Trajectory& t
   } catch (const std::exception& e) {
     report.fatal = e.what();
   }
-  report.phases.emplace_back("runs", secondsSince(started));
-  report.phases.emplace_back("runs_done", static_cast<double>(report.finished.size()));
+  report.phases.emplace_back("runs", runs_time.elapsed());
+  report.runs_done = report.finished.size();
 
   // Rank 0 collects what every rank did; the ranks wait here for the slowest.
-  const auto waiting = Clock::now();
+  const PhaseTimer waiting;
   const std::vector<std::string> reports = world_.gather(report.encode());
-  const double wait_s = secondsSince(waiting);
+  const PhaseTime wait = waiting.elapsed();
   onRoot(world_, [&] {
     std::vector<std::uint64_t> finished, failed;
     std::string failures, fatal;
     std::ostringstream phases;
     for (std::size_t r = 0; r < reports.size(); ++r) {
       RankReport got = RankReport::decode(reports[r]);
-      if (r == 0) got.phases.emplace_back("wait", wait_s);
+      if (r == 0) got.phases.emplace_back("wait", wait);
       finished.insert(finished.end(), got.finished.begin(), got.finished.end());
       for (const auto& [seed, message] : got.failed) {
         failed.push_back(seed);
@@ -406,9 +426,11 @@ void Campaign::run(const fusion::Scenario& scenario, const fusion::Trajectory& t
       }
       if (!got.fatal.empty() && fatal.empty())
         fatal = (world_.mpi() ? "rank " + std::to_string(r) + ": " : "") + got.fatal;
-      phases << (r ? ",\n    " : "\n    ") << "{\"rank\": " << r << ", \"threads\": " << got.threads;
+      phases << (r ? ",\n    " : "\n    ") << "{\"rank\": " << r << ", \"threads\": " << got.threads
+             << ", \"runs_done\": " << got.runs_done;
       for (const auto& [name, t] : got.phases)
-        phases << ", \"" << name << (name == "runs_done" ? "" : "_s") << "\": " << jsonNumber(t);
+        phases << ", \"" << name << "_s\": " << jsonNumber(t.wall_s) << ", \"" << name
+               << "_cpu_s\": " << jsonNumber(t.cpu_s);
       phases << "}";
     }
     phases_json_ = phases.str();
@@ -429,7 +451,7 @@ void Campaign::run(const fusion::Scenario& scenario, const fusion::Trajectory& t
 }
 
 std::vector<fusion::RunResult> Campaign::pooledRuns() {
-  const auto started = Clock::now();
+  const PhaseTimer reading;
   std::vector<fusion::RunResult> runs;
   runs.reserve(static_cast<std::size_t>(spec_.runs));
   for (int k = 0; k < spec_.runs; ++k) {
@@ -439,20 +461,23 @@ std::vector<fusion::RunResult> Campaign::pooledRuns() {
       throw std::runtime_error(recordPath(seed) + ": not a finished run of this campaign");
     runs.push_back(std::move(record.result));
   }
-  addPhase("read_records", secondsSince(started));
+  addPhase("read_records", reading.elapsed());
   return runs;
 }
 
-void Campaign::addPhase(const std::string& name, double seconds) {
-  root_phases_.emplace_back(name, seconds);
+void Campaign::addPhase(const std::string& name, const PhaseTime& time) {
+  root_phases_.emplace_back(name, time);
 }
 
 void Campaign::commit(const std::string& command) {
   std::ostringstream j;
   j << ",\n \"complete\": true, \"ranks\": " << world_.size() << ", \"resumed_runs\": " << resumed_
     << ",\n \"phases\": [" << phases_json_ << "],\n \"pooling\": {";
-  for (std::size_t i = 0; i < root_phases_.size(); ++i)
-    j << (i ? ", " : "") << "\"" << root_phases_[i].first << "_s\": " << jsonNumber(root_phases_[i].second);
+  for (std::size_t i = 0; i < root_phases_.size(); ++i) {
+    const auto& [name, t] = root_phases_[i];
+    j << (i ? ", " : "") << "\"" << name << "_s\": " << jsonNumber(t.wall_s) << ", \"" << name
+      << "_cpu_s\": " << jsonNumber(t.cpu_s);
+  }
   j << "}";
   writeManifest(j.str());
   dir_->commit(command);

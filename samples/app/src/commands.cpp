@@ -393,7 +393,7 @@ int monteCarlo(const std::vector<std::string>& args) {
     return 0;
   }
   std::optional<fusion::Trajectory> trajectory;
-  const auto trajectory_started = std::chrono::steady_clock::now();
+  const PhaseTimer trajectory_time;
   together(world, [&] {
     try {
       p.loaded.scenario.validate();
@@ -403,7 +403,7 @@ int monteCarlo(const std::vector<std::string>& args) {
     trajectory.emplace(buildTrajectory(p.loaded));
   });
   CampaignSpec spec;
-  spec.trajectory_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - trajectory_started).count();
+  spec.trajectory = trajectory_time.elapsed();
   spec.out = p.o.out;
   spec.resume = p.o.resume;
   spec.runs = p.o.runs;
@@ -419,10 +419,9 @@ int monteCarlo(const std::vector<std::string>& args) {
     const std::vector<fusion::RunResult> runs = campaign.pooledRuns();
     std::vector<std::uint64_t> seeds;
     for (int k = 0; k < spec.runs; ++k) seeds.push_back(spec.first_seed + static_cast<std::uint64_t>(k));
-    const auto writing = std::chrono::steady_clock::now();
+    const PhaseTimer writing;
     writeResults(campaign.dir(), p, Mode::MonteCarlo, *trajectory, seeds, runs, started, args);
-    campaign.addPhase("statistics_and_write",
-                      std::chrono::duration<double>(std::chrono::steady_clock::now() - writing).count());
+    campaign.addPhase("statistics_and_write", writing.elapsed());
     campaign.commit("montecarlo");
     if (!p.o.quiet) std::fprintf(stderr, "wrote %s\n", campaign.dir().finalPath().c_str());
   });

@@ -28,6 +28,22 @@
 
 namespace hybridnav::app {
 
+/// Wall time and CPU time (every thread of the process) of a phase, for
+/// campaign.json: the CPU time tells the work from the waiting on a loaded machine.
+struct PhaseTime {
+  double wall_s = 0.0;
+  double cpu_s = 0.0;
+};
+/// Measures a phase from its construction.
+class PhaseTimer {
+ public:
+  PhaseTimer();
+  PhaseTime elapsed() const;
+
+ private:
+  double wall0_s_, cpu0_s_;
+};
+
 struct CampaignSpec {
   std::string out;  ///< --out DIR
   bool resume = false;
@@ -38,7 +54,7 @@ struct CampaignSpec {
   /// Every scenario key and option that decides a run's numbers, `key: value`
   /// lines (not --runs, --threads, --out or --quiet).
   std::string configuration;
-  double trajectory_s = 0.0;  ///< time this rank took to build the trajectory (campaign.json)
+  PhaseTime trajectory;  ///< how long this rank took to build the trajectory (campaign.json)
   /// Progress of a single process, the fraction of its runs done (ranks print their own lines).
   std::function<void(double)> progress;
 };
@@ -80,9 +96,8 @@ class Campaign {
   std::vector<fusion::RunResult> pooledRuns();
   /// Rank 0: the result folder being written.
   ResultDir& dir() { return *dir_; }
-  /// Rank 0: the time spent computing the statistics and writing the result
-  /// files, for campaign.json.
-  void addPhase(const std::string& name, double seconds);
+  /// Rank 0: a phase of the pooling (statistics, writing), for campaign.json.
+  void addPhase(const std::string& name, const PhaseTime& time);
   /// Rank 0: completes campaign.json, renames DIR.partial to DIR and removes the records.
   void commit(const std::string& command);
 
@@ -103,8 +118,7 @@ class Campaign {
   std::optional<ResultDir> dir_;
   std::size_t resumed_ = 0;
   std::string phases_json_;  ///< per rank, gathered at the end of run()
-  std::vector<std::pair<std::string, double>> root_phases_;
-  double started_s_ = 0.0;
+  std::vector<std::pair<std::string, PhaseTime>> root_phases_;
 };
 
 }  // namespace hybridnav::app
