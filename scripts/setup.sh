@@ -10,6 +10,7 @@ packages=(build-essential cmake ccache pkg-config
           catch2 libbenchmark-dev
           libopencv-dev libvtk9-dev libosmesa6-dev libegl-dev libgl-dev libegl-mesa0 libgl1-mesa-dri
           python3 gdal-bin
+          libopenmpi-dev openmpi-bin  # optional: montecarlo, eval-detector and tune over MPI ranks
           clang libclang-rt-14-dev)  # libFuzzer and the clang sanitizer runtimes (scripts/fuzz.sh)
 missing=()
 for p in "${packages[@]}"; do

@@ -494,3 +494,23 @@ TEST_CASE("eval-detector and tune over 2 ranks write the files of one process", 
     CHECK_FALSE(fs::exists(out.string() + ".partial"));
   }
 }
+
+TEST_CASE("scripts/slurm_campaign.sh completes a cancelled campaign when submitted again", "[app][campaign][mpi]") {
+  if (!HYBRIDNAV_HAVE_MPI)
+    FAIL("built without MPI (libopenmpi-dev, scripts/setup.sh): the campaign is not distributed");
+  // The batch script as Slurm would run it (2 tasks of 1 core), launching with mpirun.
+  const std::string env = "SLURM_NTASKS=2 SLURM_CPUS_PER_TASK=1 HYBRIDNAV=" + kProgram +
+                          " HYBRIDNAV_LAUNCH=mpirun HYBRIDNAV_MPIRUN_FLAGS='--allow-run-as-root --oversubscribe'";
+  const fs::path out = freshDir("slurm");
+  const std::string line =
+      "bash " + std::string(HYBRIDNAV_SOURCE_DIR) + "/scripts/slurm_campaign.sh --out " + out.string() + " " + kShort;
+  const Outcome cancelled = shell(line, env + " HYBRIDNAV_KILL_AFTER_RECORDS=1");
+  CHECK(cancelled.exit_code != 0);
+  CHECK(cancelled.err.find("submit the same command again") != std::string::npos);
+  CHECK_FALSE(fs::exists(out));
+  const Outcome again = shell(line, env);
+  INFO(again.err);
+  REQUIRE(again.exit_code == 0);
+  CHECK(again.err.find("resuming it") != std::string::npos);
+  CHECK(withoutTiming(readAll(out / "summary.json")) == straightSummary());
+}
