@@ -7,7 +7,6 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
-#include <sstream>
 #include <stdexcept>
 #include <type_traits>
 
@@ -255,12 +254,15 @@ void writeRunRecord(const std::string& path, const RunRecord& record) {
 }
 
 RunRecord readRunRecord(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
+  std::ifstream in(path, std::ios::binary | std::ios::ate);
   if (!in) throw std::runtime_error(path + ": cannot open");
-  std::ostringstream bytes;
-  bytes << in.rdbuf();
+  // One read into a buffer of the file's size: records are about 1 MB and rank 0 reads every one.
+  std::string bytes(static_cast<std::size_t>(in.tellg()), '\0');
+  in.seekg(0);
+  if (!in.read(bytes.data(), static_cast<std::streamsize>(bytes.size())))
+    throw std::runtime_error(path + ": read error");
   try {
-    return decodeRunRecord(bytes.str());
+    return decodeRunRecord(bytes);
   } catch (const std::runtime_error& e) {
     throw std::runtime_error(path + ": " + e.what());
   }
