@@ -35,6 +35,11 @@ function(hybridnav_install_package)
   install(DIRECTORY ${PROJECT_SOURCE_DIR}/assets/ DESTINATION ${CMAKE_INSTALL_DATADIR}/hybridnav/assets)
   install(EXPORT hybridnavTargets NAMESPACE hybridnav:: DESTINATION ${HYBRIDNAV_INSTALL_CMAKEDIR})
   set(HYBRIDNAV_VTK_COMPONENTS ${HYBRIDNAV_VTK_COMPONENTS})
+  if(HYBRIDNAV_BUILD_PROGRAM AND HYBRIDNAV_HAVE_MPI)
+    set(HYBRIDNAV_PACKAGE_MPI ON)
+  else()
+    set(HYBRIDNAV_PACKAGE_MPI OFF)
+  endif()
   configure_package_config_file(${PROJECT_SOURCE_DIR}/cmake/hybridnavConfig.cmake.in
                                 ${PROJECT_BINARY_DIR}/hybridnavConfig.cmake
                                 INSTALL_DESTINATION ${HYBRIDNAV_INSTALL_CMAKEDIR})
