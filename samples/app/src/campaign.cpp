@@ -5,13 +5,14 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <csignal>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
-#include <mutex>
 #include <random>
 #include <sstream>
+#include <thread>
 
 #include "hybridnav/app/config.hpp"
 #include "hybridnav/fusion/montecarlo.hpp"
@@ -55,6 +56,21 @@ double processAge_s() {
   unsigned long long start_ticks = 0;
   fields >> start_ticks;
   return std::max(0.0, up - static_cast<double>(start_ticks) / static_cast<double>(sysconf(_SC_CLK_TCK)));
+}
+
+/// Calls `attempt` until it does not throw, for up to a minute when other
+/// machines wrote what it reads: a networked file system (NFS) may show a
+/// file another client just wrote only once its attribute cache expires.
+template <typename Attempt>
+auto patiently(bool other_machines, Attempt&& attempt) {
+  for (int tries = 1;; ++tries) {
+    try {
+      return attempt();
+    } catch (const std::runtime_error&) {
+      if (!other_machines || tries >= 60) throw;
+      std::this_thread::sleep_for(std::chrono::seconds(1));
+    }
+  }
 }
 
 std::vector<std::string> lines(const std::string& text) {
@@ -223,15 +239,16 @@ Campaign::Campaign(const World& world, const CampaignSpec& spec) : world_(world)
   instance_ = shared.at(1);
   together(world, [&] {
     // A rank on another machine must see the same folder (a shared file system).
-    std::ifstream in(file(kManifest));
-    std::stringstream text;
-    text << in.rdbuf();
-    if (text.str().find(instance_) == std::string::npos) {
+    patiently(world.size() > 1, [&] {
+      std::ifstream in(file(kManifest));
+      std::stringstream text;
+      text << in.rdbuf();
+      if (text.str().find(instance_) != std::string::npos) return;
       char host[256] = "?";
       gethostname(host, sizeof host - 1);
       throw ConfigError("--out " + spec_.out + ": " + partial_ + " is not visible from " + host +
                         ": --out must be on a file system that every machine of the job shares");
-    }
+    });
   });
 }
 
@@ -456,7 +473,7 @@ std::vector<fusion::RunResult> Campaign::pooledRuns() {
   runs.reserve(static_cast<std::size_t>(spec_.runs));
   for (int k = 0; k < spec_.runs; ++k) {
     const std::uint64_t seed = spec_.first_seed + static_cast<std::uint64_t>(k);
-    fusion::RunRecord record = fusion::readRunRecord(recordPath(seed));
+    fusion::RunRecord record = patiently(world_.size() > 1, [&] { return fusion::readRunRecord(recordPath(seed)); });
     if (!record.finished() || record.campaign != campaignKey())
       throw std::runtime_error(recordPath(seed) + ": not a finished run of this campaign");
     runs.push_back(std::move(record.result));
