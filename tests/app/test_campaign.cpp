@@ -3,6 +3,7 @@
 // killed and resumed, or with a failed run, gives the same summary.json as
 // one process straight through, or says which seeds are missing.
 #include <sys/wait.h>
+#include <unistd.h>
 
 #include <catch2/catch.hpp>
 #include <cstdio>
@@ -62,10 +63,12 @@ struct Outcome {
 /// Runs a shell command line (the program, or mpirun with it) with the
 /// environment assignments `env`, stderr captured.
 Outcome shell(const std::string& line, const std::string& env = "") {
-  const fs::path err = fs::temp_directory_path() / "hybridnav_campaign_stderr.txt";
+  // ctest runs test cases as processes side by side: a file of this process's own.
+  const fs::path err = fs::temp_directory_path() / ("hybridnav_campaign_stderr_" + std::to_string(getpid()) + ".txt");
   const int status = std::system((env + " timeout 600 " + line + " >/dev/null 2>" + err.string()).c_str());
   Outcome o;
   o.err = readAll(err);
+  fs::remove(err);
   if (WIFSIGNALED(status)) {
     o.killed = WTERMSIG(status) == SIGKILL;
   } else if (WIFEXITED(status)) {
@@ -105,7 +108,7 @@ std::size_t records(const fs::path& out) {
 /// A reference campaign of kShort straight through in one process.
 const std::string& straightSummary() {
   static const std::string summary = [] {
-    const fs::path out = freshDir("straight");
+    const fs::path out = freshDir("straight_" + std::to_string(getpid()));
     const Outcome o = shell(program("--out " + out.string() + " " + kShort));
     REQUIRE(o.exit_code == 0);
     return withoutTiming(readAll(out / "summary.json"));
@@ -360,6 +363,7 @@ TEST_CASE("a failing run is reported with its seed, the campaign incomplete and 
   CHECK(resumed.err.empty());  // --quiet
   CHECK(withoutTiming(readAll(out / "summary.json")) == straightSummary());
   CHECK(readAll(out / "campaign.json").find("\"resumed_runs\": 3") != std::string::npos);
+  CHECK(readAll(out / "report.md").find("--resume") == std::string::npos);  // its command reproduces it
   // Nothing left to resume.
   const Outcome complete = shell(program(args + " --resume"));
   CHECK(complete.exit_code == 2);

@@ -420,7 +420,10 @@ int monteCarlo(const std::vector<std::string>& args) {
     std::vector<std::uint64_t> seeds;
     for (int k = 0; k < spec.runs; ++k) seeds.push_back(spec.first_seed + static_cast<std::uint64_t>(k));
     const PhaseTimer writing;
-    writeResults(campaign.dir(), p, Mode::MonteCarlo, *trajectory, seeds, runs, started, args);
+    // The result is that of the campaign straight through: report.md's command omits --resume.
+    std::vector<std::string> reproduce = args;
+    std::erase(reproduce, "--resume");
+    writeResults(campaign.dir(), p, Mode::MonteCarlo, *trajectory, seeds, runs, started, reproduce);
     campaign.addPhase("statistics_and_write", writing.elapsed());
     campaign.commit("montecarlo");
     if (!p.o.quiet) std::fprintf(stderr, "wrote %s\n", campaign.dir().finalPath().c_str());
