@@ -26,9 +26,6 @@ long environmentNumber(const char* name) {
 
 World* started_world = nullptr;  // set when MPI was started
 
-bool launchedByMpi() {
-  return std::getenv("OMPI_COMM_WORLD_SIZE") || std::getenv("PMIX_RANK") || std::getenv("PMI_RANK");
-}
 /// srun started several tasks of one step (SLURM_STEP_ID is set in the tasks of
 /// srun, not in the batch script itself).
 long slurmStepTasks() {
@@ -36,6 +33,10 @@ long slurmStepTasks() {
 }
 
 #if HYBRIDNAV_HAVE_MPI
+bool launchedByMpi() {
+  return std::getenv("OMPI_COMM_WORLD_SIZE") || std::getenv("PMIX_RANK") || std::getenv("PMI_RANK");
+}
+
 /// Waits for a non-blocking collective, sleeping between tests (see the header).
 void waitGently(MPI_Request& request) {
   for (;;) {
