@@ -44,13 +44,19 @@ std::string readAll(const fs::path& p) {
   return text.str();
 }
 
-/// summary.json without its timing fields (wall time, run-loop and render times).
+/// summary.json without its wall-clock fields: "wall_s" and the whole "timing"
+/// object (run-loop and render seconds), on however many lines it spans.
 std::string withoutTiming(const std::string& summary) {
   std::istringstream in(summary);
   std::string out;
-  for (std::string line; std::getline(in, line);)
-    if (line.find("\"wall_s\"") == std::string::npos && line.find("\"timing\"") == std::string::npos)
-      out += line + "\n";
+  int timing_depth = 0;
+  for (std::string line; std::getline(in, line);) {
+    if (timing_depth > 0 || line.find("\"timing\"") != std::string::npos) {
+      for (const char c : line) timing_depth += (c == '{') - (c == '}');
+      continue;
+    }
+    if (line.find("\"wall_s\"") == std::string::npos) out += line + "\n";
+  }
   return out;
 }
 

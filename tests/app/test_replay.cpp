@@ -43,7 +43,8 @@ std::string comparable(const fs::path& file) {
 }
 
 /// Every file of `a` equals the one of `b` (same set of files), hybridnav.json
-/// (the arguments) excepted.
+/// (the arguments) and a campaign's campaign.json (how it ran: its instance,
+/// ranks, threads and phase times) excepted.
 void requireSameFiles(const fs::path& a, const fs::path& b) {
   std::set<std::string> names_a, names_b;
   for (const auto& e : fs::recursive_directory_iterator(a)) names_a.insert(fs::relative(e.path(), a).string());
@@ -51,7 +52,7 @@ void requireSameFiles(const fs::path& a, const fs::path& b) {
   REQUIRE(names_a == names_b);
   int compared = 0;
   for (const auto& name : names_a) {
-    if (fs::is_directory(a / name) || name == "hybridnav.json") continue;
+    if (fs::is_directory(a / name) || name == "hybridnav.json" || name == "campaign.json") continue;
     INFO(name);
     CHECK(comparable(a / name) == comparable(b / name));
     ++compared;

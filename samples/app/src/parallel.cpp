@@ -16,6 +16,8 @@
 #include <mpi.h>
 #endif
 
+#include "hybridnav/app/commands.hpp"
+
 namespace hybridnav::app {
 namespace {
 
@@ -165,12 +167,8 @@ std::string failureOf(const std::function<void()>& step) {
     return "";
   } catch (const CollectiveError& e) {
     return std::to_string(e.exitCode()) + e.what();
-  } catch (const ConfigError& e) {
-    return std::string("2") + e.what();
-  } catch (const std::invalid_argument& e) {
-    return std::string("2") + e.what();
   } catch (const std::exception& e) {
-    return std::string("1") + e.what();
+    return (isInputError(e) ? "2" : "1") + std::string(e.what());
   }
 }
 
