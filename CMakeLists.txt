@@ -7,6 +7,7 @@ option(HYBRIDNAV_BUILD_TESTS "Build the Catch2 tests" ON)
 option(HYBRIDNAV_BUILD_BENCHMARKS "Build the Google Benchmark programs" ON)
 option(HYBRIDNAV_BUILD_PROGRAM "Build the hybridnav program and its app library" ON)
 option(HYBRIDNAV_BUILD_RENDER "Build the offscreen VTK renderer (render/)" ON)
+option(HYBRIDNAV_MPI "Spread montecarlo, eval-detector and tune over MPI ranks when MPI is found" ON)
 option(HYBRIDNAV_FUZZ "Build the libFuzzer targets of fuzz/ (clang; see scripts/fuzz.sh)" OFF)
 
 if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)

@@ -30,15 +30,23 @@ hybridnav_install_area(hybridnav_app app ${CMAKE_CURRENT_SOURCE_DIR}/app/include
 # MPI (optional): montecarlo, eval-detector and tune spread over the ranks of
 # an MPI job (parallel.cpp); without it they run in one process. Only the C
 # API is used (Debian's VTK also pulls in MPI::MPI_C).
-enable_language(C)
-find_package(MPI COMPONENTS C)
-if(MPI_C_FOUND)
+# -DHYBRIDNAV_MPI=OFF builds without it even where it is installed (Debian's
+# VTK needs MPI found, so CMAKE_DISABLE_FIND_PACKAGE_MPI would lose the renderer).
+set(have_mpi OFF)
+if(HYBRIDNAV_MPI)
+  enable_language(C)
+  find_package(MPI COMPONENTS C)
+  if(MPI_C_FOUND)
+    set(have_mpi ON)
+  endif()
+endif()
+if(have_mpi)
   target_link_libraries(hybridnav_app PRIVATE MPI::MPI_C)
   target_compile_definitions(hybridnav_app PRIVATE HYBRIDNAV_HAVE_MPI=1)
 else()
   target_compile_definitions(hybridnav_app PRIVATE HYBRIDNAV_HAVE_MPI=0)
 endif()
-set(HYBRIDNAV_HAVE_MPI ${MPI_C_FOUND} PARENT_SCOPE)
+set(HYBRIDNAV_HAVE_MPI ${have_mpi} PARENT_SCOPE)
 # `hybridnav render` (render_command.cpp) when the renderer is built.
 if(TARGET hybridnav::render)
   find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs)
