@@ -23,9 +23,14 @@ cmake -S . -B build-asan -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_FLAGS_REL
   -DHYBRIDNAV_WERROR=ON -DHYBRIDNAV_SANITIZE=ON -DHYBRIDNAV_BUILD_BENCHMARKS=OFF >/dev/null
 cmake --build build-asan -j"$jobs" --target hybridnav_fusion_tests hybridnav_vision_tests hybridnav_render_tests \
   hybridnav_app_tests hybridnav_pipeline_tests hybridnav
+# The tests that launch the program with mpirun (tests/app/test_campaign.cpp)
+# run in the build above only: Open MPI leaks at exit, partly from its plugins
+# that it unloads (no module name for lsan.supp to match).
+mpirun_tests='mpirun -np 2|killed halfway|campaign bad input|over 2 ranks|slurm_campaign'
 ASAN_OPTIONS=detect_leaks=1 LSAN_OPTIONS=suppressions="$PWD/scripts/lsan.supp":print_suppressions=0 \
   UBSAN_OPTIONS=print_stacktrace=1 \
-  ctest --test-dir build-asan --output-on-failure -j"$jobs" -L '^(fusion|vision|render|app|pipeline)$'
+  ctest --test-dir build-asan --output-on-failure -j"$jobs" -L '^(fusion|vision|render|app|pipeline)$' \
+  -E "$mpirun_tests"
 bash scripts/fuzz.sh "${FUZZ_SECONDS:-30}"
 # ---- end of hardening block ---------------------------------------------------
 
