@@ -54,9 +54,9 @@ commands="$out/commands.txt"
 campaign() {  # name, arguments of montecarlo
   local name="$1"
   shift
+  echo "$bin montecarlo --out $out/$name $*" >>"$commands"  # kept or run, it is what the report shows
   [[ "$force" == 0 && -f "$out/$name/summary.json" ]] && { echo "== $name: kept" >&2; return 0; }
   rm -rf "$out/$name"
-  echo "$bin montecarlo --out $out/$name $*" >>"$commands"
   echo "== $name: $bin montecarlo --out $out/$name $*" >&2
   "$bin" montecarlo --out "$out/$name" "$@" >"$out/$name.log" 2>&1 ||
     { echo "end_to_end.sh: campaign $name failed, see $out/$name.log" >&2; exit 1; }
@@ -85,11 +85,11 @@ PY
     campaign "${v}_gnss_baro" --runs "$cat_runs" --sensors gnss,baro --set "render.visibility=$v" --quiet
   done
   # The detector on its own: the default approach, every 10th frame, cold start, default parameters.
+  echo "$bin render --out $out/frames_every10 --every 10" >>"$commands"
+  echo "$bin eval-detector --frames $out/frames_every10 --out $out/eval_every10 --mode cold" >>"$commands"
   if [[ "$force" == 1 || ! -f "$out/eval_every10/detector_summary.json" ]]; then
     rm -rf "$out/frames_every10" "$out/eval_every10"
-    echo "$bin render --out $out/frames_every10 --every 10" >>"$commands"
     "$bin" render --out "$out/frames_every10" --every 10 --quiet
-    echo "$bin eval-detector --frames $out/frames_every10 --out $out/eval_every10 --mode cold" >>"$commands"
     "$bin" eval-detector --frames "$out/frames_every10" --out "$out/eval_every10" --mode cold --quiet
   fi
 fi
