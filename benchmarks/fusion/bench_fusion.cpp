@@ -75,6 +75,27 @@ void BM_ImuSimulatorStep(benchmark::State& state) {
 }
 BENCHMARK(BM_ImuSimulatorStep);
 
+// The 18 fixed states of a class A filter with the given position angle
+// (rad), height (m), clock bias (m) and drift (m/s) sigmas, no gate (every
+// update costs the same).
+Filter classAFilter(double position_angle_sigma, double height_sigma, double clock_sigma, double drift_sigma) {
+  Eigen::VectorXd sigma(idx::kFixedSize);
+  seg(sigma, idx::kPosAngle).setConstant(position_angle_sigma);
+  sigma[idx::kH] = height_sigma;
+  sigma[idx::kAB] = 1e-4;
+  seg(sigma, idx::kVel).setConstant(0.05);
+  seg(sigma, idx::kAtt).setConstant(1e-4);
+  seg(sigma, idx::kGyroBias).setConstant(5e-8);
+  seg(sigma, idx::kAccelBias).setConstant(5e-4);
+  sigma[idx::kCb] = clock_sigma;
+  sigma[idx::kCd] = drift_sigma;
+  FilterConfig config;
+  config.noise = ProcessNoiseConfig::fromImuSpec(ImuErrorSpec::forClass(ImuClass::A));
+  config.noise.baro_noise_sigma_m = 5.0;
+  config.gate.enabled = false;
+  return Filter(Eigen::VectorXd::Zero(idx::kFixedSize), sigma.cwiseAbs2().asDiagonal(), config);
+}
+
 // One 1 Hz epoch of the GNSS/baro-INS filter as HybridFilter runs it: 10
 // predictions of 0.1 s (its predict period) and one pseudorange update per
 // tracked satellite, the state holding the 18 fixed states plus one bias per
@@ -100,21 +121,7 @@ void BM_FilterEpoch(benchmark::State& state) {
       models.push_back(PseudorangeModel{e, t, g.range_m + 3.0, 3.0});
     }
   }
-  Eigen::VectorXd sigma(idx::kFixedSize);
-  seg(sigma, idx::kPosAngle).setConstant(1e-6);
-  sigma[idx::kH] = 3.0;
-  sigma[idx::kAB] = 1e-4;
-  seg(sigma, idx::kVel).setConstant(0.05);
-  seg(sigma, idx::kAtt).setConstant(1e-4);
-  seg(sigma, idx::kGyroBias).setConstant(5e-8);
-  seg(sigma, idx::kAccelBias).setConstant(5e-4);
-  sigma[idx::kCb] = 300.0;
-  sigma[idx::kCd] = 3.0;
-  FilterConfig config;
-  config.noise = ProcessNoiseConfig::fromImuSpec(ImuErrorSpec::forClass(ImuClass::A));
-  config.noise.baro_noise_sigma_m = 5.0;
-  config.gate.enabled = false;  // every update costs the same
-  const Filter initial(Eigen::VectorXd::Zero(idx::kFixedSize), sigma.cwiseAbs2().asDiagonal(), config);
+  const Filter initial = classAFilter(1e-6, 3.0, 300.0, 3.0);
   ErrorDynamicsInput input;
   input.nav = nav;
   input.f_b_mps2 = {0.0, 0.0, -9.81};
@@ -152,21 +159,7 @@ BENCHMARK(BM_FilterEpoch)->Args({18, 10})->Args({18, 1})->Args({8, 10})->Unit(be
 void BM_FilterVideoEpoch(benchmark::State& state) {
   const InsState nav = makeInsState(0.0, {43.6 * M_PI / 180.0, 1.37 * M_PI / 180.0, 300.0},
                                     Eigen::Vector3d(-50.0, 45.0, 3.5), Eigen::Vector3d(0.0, -0.05, 2.4), 0.0);
-  Eigen::VectorXd sigma(idx::kFixedSize);
-  seg(sigma, idx::kPosAngle).setConstant(3e-7);
-  sigma[idx::kH] = 2.0;
-  sigma[idx::kAB] = 1e-4;
-  seg(sigma, idx::kVel).setConstant(0.05);
-  seg(sigma, idx::kAtt).setConstant(1e-4);
-  seg(sigma, idx::kGyroBias).setConstant(5e-8);
-  seg(sigma, idx::kAccelBias).setConstant(5e-4);
-  sigma[idx::kCb] = 3.0;
-  sigma[idx::kCd] = 0.3;
-  FilterConfig config;
-  config.noise = ProcessNoiseConfig::fromImuSpec(ImuErrorSpec::forClass(ImuClass::A));
-  config.noise.baro_noise_sigma_m = 5.0;
-  config.gate.enabled = false;  // every update costs the same
-  Filter filter(Eigen::VectorXd::Zero(idx::kFixedSize), sigma.cwiseAbs2().asDiagonal(), config);
+  Filter filter = classAFilter(3e-7, 2.0, 3.0, 0.3);
   for (int i = 0; i < 12; ++i)
     filter.addBlock({"sat.B" + std::to_string(i), Eigen::VectorXd::Zero(1), Eigen::VectorXd::Ones(1), 1800.0,
                      Eigen::VectorXd::Ones(1)});
