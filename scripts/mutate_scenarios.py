@@ -101,8 +101,16 @@ def outputs_finite(folder):
         if not (name.endswith(".csv") or name == "summary.json"):
             continue
         with open(path) as f:
-            header = f.readline()
+            header = f.readline().strip().split(",")
+            # A sensor log (wss.csv, video.csv) writes nan where a value does not
+            # exist (no innovation for a simulated or missed measurement): only the
+            # rows the filter took or gated must be finite throughout.
+            status = header.index("status") if name.endswith(".csv") and "status" in header else None
             for number, line in enumerate(f, 2):
+                if status is not None:
+                    fields = line.strip().split(",")
+                    if len(fields) > status and fields[status] not in ("accepted", "gated"):
+                        continue
                 if bad.search(line):
                     return f"{name}:{number}: {line.strip()[:120]}"
     return None
