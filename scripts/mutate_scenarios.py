@@ -18,6 +18,7 @@ take minutes, not days; mutations of run.* keys still apply on top.
                                 [--max-duration S] [--timeout S] [--out DIR] [SCENARIO...]
 """
 import argparse
+import json
 import collections
 import os
 import random
@@ -98,7 +99,17 @@ def outputs_finite(folder):
     bad = re.compile(r"(?<![a-z_])(nan|inf)(?![a-z_])", re.IGNORECASE)
     for name in os.listdir(folder):
         path = os.path.join(folder, name)
-        if not (name.endswith(".csv") or name == "summary.json"):
+        if name == "summary.json":
+            # Numbers only: a text value such as a scenario named "nan" is not a non-finite output.
+            def refuse(token):
+                raise ValueError(token)
+            try:
+                with open(path) as f:
+                    json.load(f, parse_constant=refuse)
+            except ValueError as e:
+                return f"{name}: {e}"
+            continue
+        if not name.endswith(".csv"):
             continue
         with open(path) as f:
             header = f.readline().strip().split(",")
