@@ -53,6 +53,21 @@ const char* updateStatusName(UpdateStatus status) {
   return "unknown";
 }
 
+const char* updateLogName(UpdateStatus status) {
+  switch (status) {
+    case UpdateStatus::Accepted:
+      return "accepted";
+    case UpdateStatus::RejectedByGate:
+      return "gated";
+    case UpdateStatus::RejectedLate:
+      return "late";
+    case UpdateStatus::RejectedInvalid:
+    case UpdateStatus::RejectedSingular:
+      return "invalid";
+  }
+  return "invalid";
+}
+
 void GateConfig::validate() const {
   if (!(probability >= 0.5 && probability < 1.0)) failKey("filter.gate_probability", probability, "[0.5, 1)");
 }

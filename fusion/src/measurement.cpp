@@ -1,8 +1,17 @@
 #include "hybridnav/fusion/measurement.hpp"
 
+#include <cmath>
+#include <cstdio>
 #include <limits>
 
 namespace hybridnav::fusion {
+
+std::string csvNumber(double v, int decimals) {
+  if (!std::isfinite(v)) return "nan";
+  char text[48];
+  std::snprintf(text, sizeof text, "%.*f", decimals, v);
+  return text;
+}
 
 double EpochClock::next_s() const {
   const double t = t0_ + static_cast<double>(k_) * period_;

@@ -26,13 +26,6 @@ Eigen::Vector3d bodyRateOverEarth(const Eigen::Vector3d& omega_ib_b, const Eigen
   return omega_ib_b - C_b2n.transpose() * (earth::earthRate_n(p.lat_rad) + earth::transportRate_n(p.lat_rad, p.h_m, v_n));
 }
 
-std::string number(double v, int decimals = 4) {
-  if (!std::isfinite(v)) return "nan";
-  char text[48];
-  std::snprintf(text, sizeof text, "%.*f", decimals, v);
-  return text;
-}
-
 }  // namespace
 
 // ---------------------------------------------------------------------------
@@ -170,7 +163,7 @@ MeasurementBatch WheelSpeedSource::measure(const FilterPrior& prior) {
     model.radius_variation_per_mps = spec.radius_variation_per_mps;
     model.scale_block = wheelScaleBlockName(i);
     batch.measurements.push_back({std::to_string(i), model});
-    if (keep_) pending_.push_back(number(t) + "," + std::to_string(i) + "," + number(model.speed_mps) + "," + number(v_x));
+    if (keep_) pending_.push_back(csvNumber(t) + "," + std::to_string(i) + "," + csvNumber(model.speed_mps) + "," + csvNumber(v_x));
   }
   if (!batch.measurements.empty() && !blocks_added_ && prior.layout) {
     blocks_added_ = true;
@@ -192,8 +185,8 @@ void WheelSpeedSource::onUpdates(const MeasurementBatch& /*batch*/, const std::v
   for (std::size_t i = 0; i < pending_.size(); ++i) {
     if (i < results.size()) {
       const UpdateResult& r = results[i];
-      log_ += pending_[i] + "," + number(r.innovation.size() ? r.innovation[0] : std::nan("")) + "," +
-              number(r.nis, 3) + "," + updateOutcomeName(r) + "\n";
+      log_ += pending_[i] + "," + csvNumber(r.innovation.size() ? r.innovation[0] : std::nan("")) + "," +
+              csvNumber(r.nis, 3) + "," + updateLogName(r.status) + "\n";
     } else {
       log_ += pending_[i] + ",nan,nan,simulated\n";
     }
@@ -299,7 +292,7 @@ void VideoGeometrySource::onUpdates(const MeasurementBatch& /*batch*/, const std
     if (spec_.model == VideoModelKind::Pinhole) row.innovation_px = innovationPixels(spec_.camera.intrinsics, row.uv, r);
     row.nis = r.nis;
     const bool processed = r.status != UpdateStatus::RejectedInvalid || r.innovation.size() != 0;
-    row.status = processed ? updateOutcomeName(r) : "simulated";
+    row.status = processed ? updateLogName(r.status) : "simulated";
     log_ += videoLogLine(row);
   }
   pending_.clear();

@@ -206,17 +206,6 @@ double firstVisibleTime_s(const VideoSpec& spec, const std::vector<InsState>& tr
   return -1.0;
 }
 
-namespace {
-
-std::string fixed(double v, int decimals) {
-  if (!std::isfinite(v)) return "nan";
-  char text[48];
-  std::snprintf(text, sizeof text, "%.*f", decimals, v);
-  return text;
-}
-
-}  // namespace
-
 const std::string& videoLogHeader() {
   static const std::string header =
       "frame,t_s,corner,pred_u_px,pred_v_px,pred_sigma_u_px,pred_sigma_v_px,det_u_px,det_v_px,det_cov_uu_px2,"
@@ -226,25 +215,12 @@ const std::string& videoLogHeader() {
 
 std::string videoLogLine(const VideoLogRow& r) {
   const auto& p = r.prediction;
-  return std::to_string(r.frame) + "," + fixed(r.t_s, 4) + "," + r.landmark + "," + fixed(p.uv.x(), 4) + "," +
-         fixed(p.uv.y(), 4) + "," + fixed(std::sqrt(p.cov_px2(0, 0)), 4) + "," + fixed(std::sqrt(p.cov_px2(1, 1)), 4) +
-         "," + fixed(r.uv.x(), 4) + "," + fixed(r.uv.y(), 4) + "," + fixed(r.cov_px2(0, 0), 5) + "," +
-         fixed(r.cov_px2(0, 1), 5) + "," + fixed(r.cov_px2(1, 1), 5) + "," + fixed(r.truth_uv.x(), 4) + "," +
-         fixed(r.truth_uv.y(), 4) + "," + fixed(r.innovation_px.x(), 4) + "," + fixed(r.innovation_px.y(), 4) + "," +
-         fixed(r.nis, 3) + "," + r.status + "," + (r.cold_start ? "1" : "0") + "," + fixed(r.range_m, 1) + "\n";
-}
-
-const char* updateOutcomeName(const UpdateResult& result) {
-  switch (result.status) {
-    case UpdateStatus::Accepted:
-      return "accepted";
-    case UpdateStatus::RejectedByGate:
-      return "gated";
-    case UpdateStatus::RejectedLate:
-      return "late";
-    default:
-      return "invalid";
-  }
+  return std::to_string(r.frame) + "," + csvNumber(r.t_s, 4) + "," + r.landmark + "," + csvNumber(p.uv.x(), 4) + "," +
+         csvNumber(p.uv.y(), 4) + "," + csvNumber(std::sqrt(p.cov_px2(0, 0)), 4) + "," + csvNumber(std::sqrt(p.cov_px2(1, 1)), 4) +
+         "," + csvNumber(r.uv.x(), 4) + "," + csvNumber(r.uv.y(), 4) + "," + csvNumber(r.cov_px2(0, 0), 5) + "," +
+         csvNumber(r.cov_px2(0, 1), 5) + "," + csvNumber(r.cov_px2(1, 1), 5) + "," + csvNumber(r.truth_uv.x(), 4) + "," +
+         csvNumber(r.truth_uv.y(), 4) + "," + csvNumber(r.innovation_px.x(), 4) + "," + csvNumber(r.innovation_px.y(), 4) + "," +
+         csvNumber(r.nis, 3) + "," + r.status + "," + (r.cold_start ? "1" : "0") + "," + csvNumber(r.range_m, 1) + "\n";
 }
 
 Eigen::Vector2d innovationPixels(const geometry::CameraIntrinsics& intrinsics, const Eigen::Vector2d& uv,

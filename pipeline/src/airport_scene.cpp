@@ -4,6 +4,8 @@
 #include <cmath>
 #include <string>
 
+#include "hybridnav/fusion/measurement.hpp"
+
 namespace hybridnav::pipeline {
 
 namespace earth = fusion::earth;
@@ -147,6 +149,23 @@ geometry::CameraPose cameraPose(const fusion::TrajectoryState& state, const Loca
 
 double cameraHeightAbove(const fusion::TrajectoryState& state, const geometry::CameraMount& mount, double ground_h_m) {
   return state.position.h_m - (state.C_b2n * mount.lever_arm_b).z() - ground_h_m;
+}
+
+std::string framesCsvRow(long frame, double t_s, const std::string& file, const geometry::CameraPose& pose,
+                         double height_m) {
+  using fusion::csvNumber;
+  return std::to_string(frame) + "," + csvNumber(t_s) + "," + file + "," + csvNumber(pose.position_l.x(), 3) + "," +
+         csvNumber(pose.position_l.y(), 3) + "," + csvNumber(pose.position_l.z(), 3) + "," + csvNumber(height_m, 3) +
+         "," + csvNumber(pose.position_l.head<2>().norm(), 3) + "\n";
+}
+
+std::string groundTruthCsvRows(long frame, double t_s, const std::vector<render::LandmarkProjection>& projections) {
+  using fusion::csvNumber;
+  std::string rows;
+  for (const auto& p : projections)
+    rows += std::to_string(frame) + "," + csvNumber(t_s) + "," + p.name + "," + csvNumber(p.uv.x()) + "," +
+            csvNumber(p.uv.y()) + "," + (p.visible ? "1" : "0") + "," + csvNumber(p.range_m, 3) + "\n";
+  return rows;
 }
 
 }  // namespace hybridnav::pipeline

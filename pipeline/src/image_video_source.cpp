@@ -25,13 +25,6 @@ double msSince(std::chrono::steady_clock::time_point t0) {
   return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
 }
 
-std::string number(double v, int decimals = 4) {
-  if (!std::isfinite(v)) return "nan";
-  char text[48];
-  std::snprintf(text, sizeof text, "%.*f", decimals, v);
-  return text;
-}
-
 /// The prior the detector searches around: the filter's predicted pixel with
 /// its covariance, floored.
 vision::CornerPrior cornerPrior(geometry::RunwayCorner corner, const fusion::PixelPrediction& p, double floor_px) {
@@ -96,8 +89,8 @@ ImageVideoSource::ImageVideoSource(const fusion::RunContext& context, const Imag
   if (keep_) log_ = fusion::videoLogHeader();
   if (keep_ && !config_.frames_dir.empty()) {
     fs::create_directories(fs::path(config_.frames_dir) / "frames");
-    frames_csv_ = "frame,t_s,file,x_l_m,y_l_m,z_l_m,height_m,distance_to_threshold_m\n";
-    groundtruth_csv_ = "frame,t_s,corner,u_px,v_px,visible,range_m\n";
+    frames_csv_ = kFramesCsvHeader;
+    groundtruth_csv_ = kGroundTruthCsvHeader;
   }
   if (!keep_) config_.movie_path.clear();
   thread_ = std::thread([this] { renderLoop(); });
@@ -303,7 +296,7 @@ void ImageVideoSource::onUpdates(const fusion::MeasurementBatch& /*batch*/,
       if (r && spec_.model == fusion::VideoModelKind::Pinhole)
         line.innovation_px = fusion::innovationPixels(spec_.camera.intrinsics, row.uv, *r);
       line.nis = r ? r->nis : std::nan("");
-      line.status = r ? fusion::updateOutcomeName(*r) : row.detected ? "not_used" : "missed";
+      line.status = r ? fusion::updateLogName(r->status) : row.detected ? "not_used" : "missed";
       line.cold_start = row.cold_start;
       log_ += fusion::videoLogLine(line);
     }
@@ -315,14 +308,8 @@ void ImageVideoSource::onUpdates(const fusion::MeasurementBatch& /*batch*/,
         throw std::runtime_error(file + ": cannot write");
       const geometry::CameraPose& pose = current_.pose;
       const double height = cameraHeightAbove(context_.truth.at(current_.t_s), spec_.camera.mount, spec_.runway.threshold_h_m);
-      frames_csv_ += std::to_string(current_.index) + "," + number(current_.t_s) + ",frames/" + name + "," +
-                     number(pose.position_l.x(), 3) + "," + number(pose.position_l.y(), 3) + "," +
-                     number(pose.position_l.z(), 3) + "," + number(height, 3) + "," +
-                     number(pose.position_l.head<2>().norm(), 3) + "\n";
-      for (const auto& p : current_.truth)
-        groundtruth_csv_ += std::to_string(current_.index) + "," + number(current_.t_s) + "," + p.name + "," +
-                            number(p.uv.x()) + "," + number(p.uv.y()) + "," + (p.visible ? "1" : "0") + "," +
-                            number(p.range_m, 3) + "\n";
+      frames_csv_ += framesCsvRow(current_.index, current_.t_s, std::string("frames/") + name, pose, height);
+      groundtruth_csv_ += groundTruthCsvRows(current_.index, current_.t_s, current_.truth);
     }
     if (!config_.movie_path.empty() && current_.rendered) writeMovieFrame(current_, rows_, results);
   }

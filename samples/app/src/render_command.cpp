@@ -190,8 +190,8 @@ int run(const RenderArgs& o) {
   if (!truth_csv || !frames_csv) throw std::runtime_error(dir.file("groundtruth.csv") + ": cannot open for writing");
   std::unique_ptr<std::FILE, int (*)(std::FILE*)> truth_guard(truth_csv, &std::fclose);
   std::unique_ptr<std::FILE, int (*)(std::FILE*)> frames_guard(frames_csv, &std::fclose);
-  std::fputs("frame,t_s,corner,u_px,v_px,visible,range_m\n", truth_csv);
-  std::fputs("frame,t_s,file,x_l_m,y_l_m,z_l_m,height_m,distance_to_threshold_m\n", frames_csv);
+  std::fputs(pipeline::kGroundTruthCsvHeader, truth_csv);
+  std::fputs(pipeline::kFramesCsvHeader, frames_csv);
 
   // Contact sheet: the first frames within 5 km, 2 km, 500 m of the threshold and on the runway.
   struct ContactTile {
@@ -216,12 +216,12 @@ int run(const RenderArgs& o) {
     if (frame % o.every != 0 || t_frame < o.from_s || t_frame > o.to_s) continue;
     const fusion::TrajectoryState& state = generator.state();
     const geometry::CameraPose pose = pipeline::cameraPose(state, frame_l, camera.mount);
-    const double camera_h_m = state.position.h_m - (state.C_b2n * camera.mount.lever_arm_b).z();
-    if (camera_h_m < ground_h_m + 0.2) {
+    const double above_ground_m = pipeline::cameraHeightAbove(state, camera.mount, ground_h_m);
+    if (above_ground_m < 0.2) {
       char message[160];
       std::snprintf(message, sizeof message,
                     "t = %.2f s: the camera is %.2f m from the runway level (under the ground below 0.2 m)", state.t_s,
-                    camera_h_m - ground_h_m);
+                    above_ground_m);
       throw ConfigError(std::string(message) + "; check " + camera_path + ": mount.lever_arm_m");
     }
     const auto t0 = std::chrono::steady_clock::now();
@@ -250,12 +250,11 @@ int run(const RenderArgs& o) {
       std::snprintf(caption, sizeof caption, "frame %ld  t %.1f s  %s", frame, state.t_s, tile.label.c_str());
       cv::putText(tile.image, caption, {16, 40}, cv::FONT_HERSHEY_SIMPLEX, 1.1, {255, 255, 255}, 2, cv::LINE_AA);
     }
-    for (const auto& p : projections)
-      std::fprintf(truth_csv, "%ld,%.4f,%s,%.4f,%.4f,%d,%.3f\n", frame, state.t_s, p.name.c_str(), p.uv.x(), p.uv.y(),
-                   p.visible ? 1 : 0, p.range_m);
-    std::fprintf(frames_csv, "%ld,%.4f,frames/%s,%.3f,%.3f,%.3f,%.3f,%.3f\n", frame, state.t_s, name,
-                 pose.position_l.x(), pose.position_l.y(), pose.position_l.z(), camera_h_m - landing.threshold_h_m,
-                 pose.position_l.head<2>().norm());
+    std::fputs(pipeline::groundTruthCsvRows(frame, state.t_s, projections).c_str(), truth_csv);
+    std::fputs(pipeline::framesCsvRow(frame, state.t_s, std::string("frames/") + name, pose,
+                                      pipeline::cameraHeightAbove(state, camera.mount, landing.threshold_h_m))
+                   .c_str(),
+               frames_csv);
     ++written;
     const int percent = static_cast<int>(100 * (frame + 1) / frame_count);
     if (!o.quiet && percent != last_percent && percent % 10 == 0) {

@@ -100,7 +100,11 @@ enum class UpdateStatus {
   RejectedSingular,  ///< innovation covariance not positive definite
   RejectedLate,      ///< time of validity before the filter's time (out of order)
 };
+/// The status as summary.json counts it (accepted, rejected_gate, ...).
 const char* updateStatusName(UpdateStatus status);
+/// The status as the sensor logs (wss.csv, video.csv) write it: accepted,
+/// gated, late, or invalid (a bad or singular update).
+const char* updateLogName(UpdateStatus status);
 
 struct UpdateResult {
   UpdateStatus status = UpdateStatus::RejectedInvalid;

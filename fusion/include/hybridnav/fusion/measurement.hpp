@@ -90,6 +90,10 @@ struct SourceOutputs {
   std::map<std::string, double> metrics;
 };
 
+/// A number as the sources' CSV files write it: fixed with `decimals`
+/// digits, "nan" for a value that does not exist (or is not finite).
+std::string csvNumber(double v, int decimals = 4);
+
 /// Epoch times t0 + k / rate up to t_end (seconds since scenario start).
 class EpochClock {
  public:

@@ -171,8 +171,6 @@ struct VideoLogRow {
 const std::string& videoLogHeader();
 /// A row of video.csv (with its newline).
 std::string videoLogLine(const VideoLogRow& row);
-/// The outcome of an update as video.csv and wss.csv name it.
-const char* updateOutcomeName(const UpdateResult& result);
 /// The innovation of a pinhole video update (camera angles, rad) in pixels
 /// at the measured pixel; nan unless it has two components.
 Eigen::Vector2d innovationPixels(const geometry::CameraIntrinsics& intrinsics, const Eigen::Vector2d& uv,

@@ -7,6 +7,7 @@
 /// video source, so that what is rendered and what the filter's landmarks
 /// say agree to rounding.
 #include <Eigen/Core>
+#include <string>
 #include <vector>
 
 #include "hybridnav/fusion/earth.hpp"
@@ -43,5 +44,15 @@ geometry::CameraPose cameraPose(const fusion::TrajectoryState& state, const Loca
 
 /// Height (m) of the camera's optical centre above `ground_h_m` (ellipsoidal).
 double cameraHeightAbove(const fusion::TrajectoryState& state, const geometry::CameraMount& mount, double ground_h_m);
+
+/// A render folder's tables (docs/formats.md#render), written alike by
+/// `render` and by `run --video images --save-frames`: their header lines,
+/// a frames.csv row (the camera position in the threshold's local frame, its
+/// height above the threshold) and a frame's groundtruth.csv rows.
+inline constexpr const char* kFramesCsvHeader = "frame,t_s,file,x_l_m,y_l_m,z_l_m,height_m,distance_to_threshold_m\n";
+inline constexpr const char* kGroundTruthCsvHeader = "frame,t_s,corner,u_px,v_px,visible,range_m\n";
+std::string framesCsvRow(long frame, double t_s, const std::string& file, const geometry::CameraPose& pose,
+                         double height_m);
+std::string groundTruthCsvRows(long frame, double t_s, const std::vector<render::LandmarkProjection>& projections);
 
 }  // namespace hybridnav::pipeline
