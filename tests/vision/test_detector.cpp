@@ -595,3 +595,68 @@ TEST_CASE("refine_blur_sigma_px: a far end under a thin band of grass is located
   CHECK(bias_wide > 0.15);  // the flaw refine_blur_sigma_px avoids: revise if the edge-point estimator improves
   CHECK(std::abs(bias_light) < 0.1);
 }
+
+TEST_CASE("corners sharing a line: the filter is handed that line's error once", "[vision][detector][statistics]") {
+  // Both near corners lie on the threshold line, so an error of its offset
+  // moves them together. A filter updating corner by corner treats them as
+  // independent: the information it takes on a common shift of the two is
+  // C_l^-1 + C_r^-1. Over noisy draws of one synthetic runway, the common
+  // shift's squared error normalised by that information must not exceed
+  // what 2 dof give (with the line's variance counted per corner on it, not
+  // once, it would exceed it by the share of the line's error).
+  const std::array<Vector2d, 4> truth = {Vector2d(290.3, 400.6), Vector2d(350.1, 400.9), Vector2d(308.2, 280.4),
+                                         Vector2d(331.9, 280.2)};
+  const cv::Mat clean = syntheticRunway(truth);
+  const vision::RunwayDetector detector;
+  std::mt19937 rng(20261222);
+  std::normal_distribution<double> noise(0.0, 6.0);
+  double common = 0.0, single = 0.0;
+  int draws = 0, corners = 0;
+  for (int k = 0; k < 60; ++k) {
+    cv::Mat image = clean.clone();
+    for (auto it = image.begin<cv::Vec3b>(); it != image.end<cv::Vec3b>(); ++it)
+      for (int c = 0; c < 3; ++c) (*it)[c] = cv::saturate_cast<uchar>((*it)[c] + noise(rng));
+    const vision::Detection d = detector.detect(image);
+    for (const auto& c : d.corners) {
+      const Vector2d e = c.uv - truth[static_cast<int>(c.corner)];
+      single += e.dot(c.cov_px2.inverse() * e) / 2.0;
+      ++corners;
+    }
+    const auto* l = d.find(geometry::RunwayCorner::NearLeft);
+    const auto* r = d.find(geometry::RunwayCorner::NearRight);
+    if (!l || !r) continue;
+    const Vector2d shift = 0.5 * ((l->uv - truth[0]) + (r->uv - truth[1]));
+    const Matrix2d information = l->cov_px2.inverse() + r->cov_px2.inverse();
+    common += shift.dot(information * shift) / 2.0;
+    ++draws;
+  }
+  REQUIRE(draws >= 50);
+  INFO("common shift, per dof: " << common / draws << "; each corner, per dof: " << single / corners);
+  CHECK(common / draws < 1.5);
+  CHECK(common / draws > 0.2);
+  CHECK(single / corners < 1.5);
+}
+
+TEST_CASE("line model error: sigma^2 at either end of the span, half of it at the centroid", "[vision][geometry]") {
+  ImageLine l = exactLine(Vector2d(100.0, 50.0), 0.3, 0.0, 0.0);
+  l.span_px = 80.0;
+  CHECK(l.modelVariance(l.centroid, 0.2) == Approx(0.5 * 0.04));
+  CHECK(l.modelVariance(l.centroid + 40.0 * l.direction, 0.2) == Approx(0.04));
+  CHECK(l.modelVariance(l.centroid - 40.0 * l.direction + 3.0 * l.normal(), 0.2) == Approx(0.04));
+  CHECK(l.modelVariance(l.centroid + 80.0 * l.direction, 0.2) == Approx(2.5 * 0.04));  // a span beyond the end
+  // The detector adds it to the reported covariance, not to the fit's (the
+  // sigma gate reads the fit): a larger model error never hides a corner.
+  const std::array<Vector2d, 4> truth = {Vector2d(290.3, 400.6), Vector2d(350.1, 400.9), Vector2d(308.2, 280.4),
+                                         Vector2d(331.9, 280.2)};
+  const cv::Mat image = syntheticRunway(truth);
+  vision::DetectorParams p;
+  const vision::Detection a = vision::RunwayDetector(p).detect(image);
+  p.line_model_sigma_px = 0.3;
+  const vision::Detection b = vision::RunwayDetector(p).detect(image);
+  REQUIRE(a.corners.size() == 4);
+  REQUIRE(b.corners.size() == 4);
+  for (int c = 0; c < 4; ++c) {
+    CHECK((a.corners[c].uv - b.corners[c].uv).norm() == 0.0);
+    CHECK(b.corners[c].cov_px2.trace() > a.corners[c].cov_px2.trace() + 2.0 * 0.3 * 0.3 * 0.5);
+  }
+}

@@ -219,10 +219,12 @@ class Pipeline {
         t_min = std::min(t_min, line.direction.dot(x - line.centroid));
         t_max = std::max(t_max, line.direction.dot(x - line.centroid));
       }
-      const double independent = 1.0 + (t_max - t_min) / std::max(1.0, p_.error_correlation_px);
+      const double span = t_max - t_min;
+      const double independent = 1.0 + span / std::max(1.0, p_.error_correlation_px);
       const double factor = std::max(1.0, static_cast<double>(pts.size()) / independent);
       line.var_offset_px2 *= factor;
       line.var_theta_rad2 *= factor;
+      line.span_px = span;
     }
     // Quantisation: an image sampled at pixel centres (a render without
     // anti-aliasing) shows an edge along a pixel row or column only to within
@@ -945,6 +947,10 @@ const std::vector<ParameterInfo>& parameterTable() {
        "the line covariance as step^2 / 12: 1 for images sampled at pixel centres (hybridnav render without "
        "--msaa), 1 / N for N-sample anti-aliasing rendered (--msaa 4: 0.25), 0 for a camera whose optics "
        "blur every edge over several pixels"},
+      {"line_model_sigma_px", &P::line_model_sigma_px, 0, 5, false,
+       "error (px) of a fitted edge or end line at either end of its span that no number of edge points "
+       "averages away (the edge's blur profile, paint and texture beside it); added to the line covariance as "
+       "two independent end-point errors. 0: the fit's scatter and quantisation only"},
       {"covariance_scale", &P::covariance_scale, 0.01, 100, false,
        "factor applied to the fitted corner covariance (set by tuning for normalised errors near 1 per dof)"},
       {"max_end_lean_deg", &P::max_end_lean_deg, 1, 80, false,
@@ -1049,17 +1055,18 @@ std::optional<Vector2d> intersect(const ImageLine& a, const ImageLine& b, Eigen:
   const auto x = intersectRays(a.centroid, a.direction, b.centroid, b.direction);
   if (!x) return std::nullopt;
   if (std::abs(a.direction.x() * b.direction.y() - a.direction.y() * b.direction.x()) < 1e-3) return std::nullopt;
-  if (cov) {
-    // n_a . dX = da, n_b . dX = db with da, db the lines' independent
-    // perpendicular errors at X.
-    Eigen::Matrix2d N;
-    N.row(0) = a.normal().transpose();
-    N.row(1) = b.normal().transpose();
-    const Eigen::Matrix2d Ni = N.inverse();
-    const Eigen::Matrix2d D = Eigen::Vector2d(a.perpendicularVariance(*x), b.perpendicularVariance(*x)).asDiagonal();
-    *cov = Ni * D * Ni.transpose();
-  }
+  if (cov) *cov = crossingCovariance(a, b, a.perpendicularVariance(*x), b.perpendicularVariance(*x));
   return x;
+}
+
+Eigen::Matrix2d crossingCovariance(const ImageLine& a, const ImageLine& b, double var_a, double var_b) {
+  // n_a . dX = da, n_b . dX = db with da, db the lines' independent
+  // perpendicular errors at X.
+  Eigen::Matrix2d N;
+  N.row(0) = a.normal().transpose();
+  N.row(1) = b.normal().transpose();
+  const Eigen::Matrix2d Ni = N.inverse();
+  return Ni * Eigen::Vector2d(var_a, var_b).asDiagonal() * Ni.transpose();
 }
 
 const CornerDetection* Detection::find(RunwayCorner c) const {
@@ -1355,6 +1362,23 @@ Detection RunwayDetector::detect(const cv::Mat& input, const std::vector<CornerP
   out.near_line = h.near_line;
   out.far_line = h.far_line;
 
+  // Each corner is the crossing of an edge and an end line. Its covariance is
+  // that of the two fits (scaled by covariance_scale, the consistency
+  // calibration) plus the lines' model error (line_model_sigma_px). A line
+  // crossed by two reported corners gives both the same error, which the
+  // filter, updating corner by corner, would count twice: each corner takes
+  // that line's variance times the number of reported corners on it, which
+  // hands the filter the shared error's information once (close in, the
+  // threshold line's offset moves both near corners together).
+  struct Candidate {
+    CornerDetection d;
+    const ImageLine* edge;
+    const ImageLine* end;
+  };
+  std::vector<Candidate> found;
+  auto lineVariance = [&](const ImageLine& l, const Vector2d& x) {
+    return p.covariance_scale * l.perpendicularVariance(x) + l.modelVariance(x, p.line_model_sigma_px);
+  };
   auto addCorner = [&](RunwayCorner c, const ImageLine& edge, double ef, const ImageLine& end, double nf) {
     Eigen::Matrix2d cov;
     const auto x = intersect(edge, end, &cov);
@@ -1368,12 +1392,13 @@ Detection RunwayDetector::detect(const cv::Mat& input, const std::vector<CornerP
     d.uv = *x;
     // An ill-conditioned corner (an edge meeting its end line at a grazing
     // angle, as the far end seen from the runway) is not reported. The gate
-    // reads the fitted covariance, before covariance_scale: calibrating the
-    // reported covariance does not change which corners are reported (and
-    // tune may share one detector run between scales).
+    // reads the fitted covariance, before covariance_scale and the model
+    // error: calibrating the reported covariance does not change which
+    // corners are reported (and tune may share one detector run between
+    // scales).
     if (!(std::sqrt(Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d>(cov).eigenvalues()(1)) <= p.max_sigma_px))
       return;
-    d.cov_px2 = p.covariance_scale * cov;
+    d.cov_px2 = crossingCovariance(edge, end, lineVariance(edge, *x), lineVariance(end, *x));
     d.confidence = confidenceOf(h, ef, nf, p.min_contrast);
     if (d.confidence < p.min_confidence) return;
     for (const auto& pr : priors)
@@ -1382,7 +1407,7 @@ Detection RunwayDetector::detect(const cv::Mat& input, const std::vector<CornerP
         const double m2 = e.dot((pr.cov_px2 + d.cov_px2).inverse() * e);
         if (!(m2 <= p.track_sigma_scale * p.track_sigma_scale)) return;
       }
-    out.corners.push_back(d);
+    found.push_back({d, &edge, &end});
   };
   if (h.near_line) {
     addCorner(RunwayCorner::NearLeft, *h.left, h.fraction_left, *h.near_line, h.fraction_near);
@@ -1391,6 +1416,15 @@ Detection RunwayDetector::detect(const cv::Mat& input, const std::vector<CornerP
   if (h.far_line) {
     addCorner(RunwayCorner::FarLeft, *h.left, h.fraction_left, *h.far_line, h.fraction_far);
     addCorner(RunwayCorner::FarRight, *h.right, h.fraction_right, *h.far_line, h.fraction_far);
+  }
+  auto sharing = [&](const ImageLine* l) {
+    return static_cast<double>(std::count_if(found.begin(), found.end(),
+                                             [&](const Candidate& o) { return o.edge == l || o.end == l; }));
+  };
+  for (Candidate& f : found) {
+    f.d.cov_px2 = crossingCovariance(*f.edge, *f.end, sharing(f.edge) * lineVariance(*f.edge, f.d.uv),
+                                     sharing(f.end) * lineVariance(*f.end, f.d.uv));
+    out.corners.push_back(f.d);
   }
   // A runway end narrower than min_width_px is not a detection.
   if (out.corners.size() >= 2) {

@@ -82,6 +82,7 @@ struct DetectorParams {
   double area_edges = 0;                ///< 1: runway edges located by the partial-area effect (vegetation channel)
   double error_correlation_px = 1.0;    ///< edge points closer than this along a line share their errors
   double edge_quantisation_px = 1.0;    ///< step in which the pixel grid resolves an edge along a row (1: no anti-aliasing)
+  double line_model_sigma_px = 0.0;     ///< error of a fitted line at its span's ends that no number of points averages away
   double covariance_scale = 1.0;        ///< factor on the fitted covariance (consistency tuning)
   double max_end_lean_deg = 12;         ///< end lines lean at most this from the perpendicular of the bisector
   double min_aspect = 0.3;              ///< image depth / near width of a runway seen at both ends, at least
@@ -133,7 +134,8 @@ struct ImageLine {
   double var_offset_px2 = 0.0;
   double var_theta_rad2 = 0.0;
   int points = 0;
-  double rms_px = 0.0;  ///< residual RMS of the inliers
+  double rms_px = 0.0;   ///< residual RMS of the inliers
+  double span_px = 0.0;  ///< extent of the inliers along the line
   Eigen::Vector2d normal() const { return {-direction.y(), direction.x()}; }
   /// Signed perpendicular distance of p (positive along normal()).
   double distance(const Eigen::Vector2d& p) const { return normal().dot(p - centroid); }
@@ -141,6 +143,13 @@ struct ImageLine {
   double perpendicularVariance(const Eigen::Vector2d& p) const {
     const double t = direction.dot(p - centroid);
     return var_offset_px2 + t * t * var_theta_rad2;
+  }
+  /// Variance at the point of the line nearest p of a model error of sigma_px
+  /// at either end of its span (two independent end-point errors: sigma^2 / 2
+  /// at the centroid, growing as the point leaves the span).
+  double modelVariance(const Eigen::Vector2d& p, double sigma_px) const {
+    const double t = direction.dot(p - centroid);
+    return sigma_px * sigma_px * (0.5 + 2.0 * t * t / std::max(1.0, span_px * span_px));
   }
 };
 
@@ -180,5 +189,8 @@ ImageLine fitLine(const std::vector<Eigen::Vector2d>& points, const std::vector<
 /// Intersection of two lines and its covariance from the lines' covariances;
 /// std::nullopt when they are (nearly) parallel.
 std::optional<Eigen::Vector2d> intersect(const ImageLine& a, const ImageLine& b, Eigen::Matrix2d* cov = nullptr);
+/// Covariance (px^2) of the crossing x of lines a and b whose perpendicular
+/// positions at x have independent errors of variance var_a, var_b.
+Eigen::Matrix2d crossingCovariance(const ImageLine& a, const ImageLine& b, double var_a, double var_b);
 
 }  // namespace hybridnav::vision
