@@ -5,42 +5,61 @@
 // tracking >= 50 frames/s. The *Area benchmarks add what the MSAA campaign's
 // base parameters switch on for anti-aliased frames (far_end_by_grey and
 // area_edges, with refine_blur_sigma_px 0.4 as tuned). Run: build/bin/bench_vision
+//
+// At full HD (the *1080p benchmarks, built with the app library): the shipped
+// defaults (assets/detector/msaa4.yaml, what `detect` uses without --params) on
+// the frames of tests/data/lfbo_frames_1080p, the default approach rendered
+// with assets/cameras/cockpit_1080p.yaml at 4.4 km, 2.3 km, 750 m from the
+// threshold and on the roll-out. Targets: cold start at most 100 ms, tracking
+// at most 20 ms per frame on one core.
 #include <benchmark/benchmark.h>
 
+#include <map>
 #include <opencv2/core.hpp>
 #include <string>
 #include <vector>
 
 #include "hybridnav/vision/detector.hpp"
 #include "hybridnav/vision/evaluation.hpp"
+#ifdef HYBRIDNAV_BENCH_APP
+#include "hybridnav/app/detector_params.hpp"
+#include "hybridnav/app/image_video.hpp"
+#endif
 
 namespace {
 
 using namespace hybridnav;
 
-const vision::Sequence& frames() {
-  static const vision::Sequence s = vision::loadSequence(std::string(HYBRIDNAV_SOURCE_DIR) + "/tests/data/lfbo_frames");
-  return s;
+const vision::Sequence& sequence(const std::string& folder) {
+  static std::map<std::string, vision::Sequence> loaded;
+  auto it = loaded.find(folder);
+  if (it == loaded.end())
+    it = loaded.emplace(folder, vision::loadSequence(std::string(HYBRIDNAV_SOURCE_DIR) + "/tests/data/" + folder)).first;
+  return it->second;
 }
+const vision::Sequence& frames() { return sequence("lfbo_frames"); }
 
-const cv::Mat& image(std::size_t i) {
-  static std::vector<cv::Mat> images;
-  if (images.empty())
-    for (const auto& f : frames().frames) images.push_back(vision::readImage(f.image_path));
-  return images.at(i);
+const cv::Mat& image(const std::string& folder, std::size_t i) {
+  static std::map<std::string, std::vector<cv::Mat>> images;
+  std::vector<cv::Mat>& v = images[folder];
+  if (v.empty())
+    for (const auto& f : sequence(folder).frames) v.push_back(vision::readImage(f.image_path));
+  return v.at(i);
 }
+const cv::Mat& image(std::size_t i) { return image("lfbo_frames", i); }
 
 /// The navigation prediction of a tracking frame: the truth off by (1.5, -1) px, sigma 3 px.
-std::vector<vision::CornerPrior> priors(std::size_t i) {
+std::vector<vision::CornerPrior> priors(const vision::Sequence& s, std::size_t i) {
   std::vector<vision::CornerPrior> out;
   for (int c = 0; c < geometry::kRunwayCornerCount; ++c) {
-    const auto& t = frames().frames.at(i).truth[static_cast<std::size_t>(c)];
+    const auto& t = s.frames.at(i).truth[static_cast<std::size_t>(c)];
     if (t.visible)
       out.push_back({static_cast<geometry::RunwayCorner>(c), t.uv + Eigen::Vector2d(1.5, -1.0),
                      Eigen::Matrix2d::Identity() * 9.0});
   }
   return out;
 }
+std::vector<vision::CornerPrior> priors(std::size_t i) { return priors(frames(), i); }
 
 void run(benchmark::State& state, bool tracking, bool area = false) {
   const std::size_t i = static_cast<std::size_t>(state.range(0));
@@ -67,6 +86,29 @@ void BM_DetectCold(benchmark::State& state) { run(state, false); }
 void BM_DetectTracking(benchmark::State& state) { run(state, true); }
 void BM_DetectColdArea(benchmark::State& state) { run(state, false, true); }
 void BM_DetectTrackingArea(benchmark::State& state) { run(state, true, true); }
+
+#ifdef HYBRIDNAV_BENCH_APP
+void run1080p(benchmark::State& state, bool tracking) {
+  const std::size_t i = static_cast<std::size_t>(state.range(0));
+  const vision::Sequence& s = sequence("lfbo_frames_1080p");
+  const vision::RunwayDetector detector(app::loadDetectorParams(app::defaultDetectorParamsPath()));
+  const cv::Mat& frame = image("lfbo_frames_1080p", i);
+  const auto prior = tracking ? priors(s, i) : std::vector<vision::CornerPrior>{};
+  std::size_t corners = 0;
+  for (auto _ : state) {
+    const vision::Detection d = detector.detect(frame, prior);
+    corners = d.corners.size();
+    benchmark::DoNotOptimize(corners);
+  }
+  state.counters["corners"] = static_cast<double>(corners);
+  state.SetLabel(std::to_string(frame.cols) + "x" + std::to_string(frame.rows) + ", " +
+                 std::to_string(static_cast<int>(s.frames.at(i).distance_to_threshold_m)) + " m to the threshold");
+}
+void BM_Detect1080pCold(benchmark::State& state) { run1080p(state, false); }
+void BM_Detect1080pTracking(benchmark::State& state) { run1080p(state, true); }
+BENCHMARK(BM_Detect1080pCold)->DenseRange(0, 3)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_Detect1080pTracking)->DenseRange(0, 3)->Unit(benchmark::kMillisecond)->UseRealTime();
+#endif
 
 // Frames 1..3 of the stored sequence (frame 0 has no runway in view).
 BENCHMARK(BM_DetectCold)->DenseRange(1, 3)->Unit(benchmark::kMillisecond)->UseRealTime();
