@@ -117,6 +117,19 @@ std::vector<double> subPixelRows() {
   return rows;
 }
 
+/// The base parameters the MSAA 4 campaign sets for anti-aliased frames, with
+/// the blurs it tunes; profile_half_px as given.
+vision::DetectorParams msaaParams(double profile_half_px) {
+  vision::DetectorParams params;
+  params.edge_quantisation_px = 0.25;
+  params.far_end_by_grey = 1;
+  params.area_edges = 1;
+  params.blur_sigma_px = 0.4;
+  params.refine_blur_sigma_px = 0.4;
+  params.profile_half_px = profile_half_px;
+  return params;
+}
+
 }  // namespace
 
 TEST_CASE("fitLine recovers a line and its variances match the scatter", "[vision][geometry]") {
@@ -345,14 +358,7 @@ TEST_CASE("regression on stored roll-out frames: the far corners from the pixels
   // 709 at CAT I (the runway fades into fog; its aiming point, 400 m ahead,
   // was once taken for the far end: 253 px). Parameters as the MSAA 4
   // campaign tunes them.
-  vision::DetectorParams params;
-  params.edge_quantisation_px = 0.25;
-  params.far_end_by_grey = 1;
-  params.area_edges = 1;
-  params.blur_sigma_px = 0.4;
-  params.refine_blur_sigma_px = 0.4;
-  params.profile_half_px = 4;
-  const vision::RunwayDetector detector(params);
+  const vision::RunwayDetector detector(msaaParams(4));
   const std::string data = std::string(HYBRIDNAV_SOURCE_DIR) + "/tests/data/";
   // Measured: 14R 0.19 and 0.07 px, 14L 0.72 and 0.56 px (the far end's
   // row 0.09 px off, at a crossing angle of 9 deg; 3.0 and 4.4 px before
@@ -658,5 +664,39 @@ TEST_CASE("line model error: sigma^2 at either end of the span, half of it at th
   for (int c = 0; c < 4; ++c) {
     CHECK((a.corners[c].uv - b.corners[c].uv).norm() == 0.0);
     CHECK(b.corners[c].cov_px2.trace() > a.corners[c].cov_px2.trace() + 2.0 * 0.3 * 0.3 * 0.5);
+  }
+}
+
+TEST_CASE("track_far_band_px: tracking the roll-out's far end in a band below it finds what the full search finds",
+          "[vision][detector][regression]") {
+  // The roll-out frames of tests/data (1280 x 1024, far end 1.7 and 2.3 km
+  // ahead) and the full-HD one: tracked from the far corners' truth off by
+  // (1.5, -1) px at 3 px, searching every row below the far end (0: 500 to
+  // 750 rows) and a 100-row band: the corners agree to 0.05 px.
+  vision::DetectorParams params = msaaParams(3);
+  const std::string data = std::string(HYBRIDNAV_SOURCE_DIR) + "/tests/data/";
+  for (const auto& [name, index] : std::vector<std::pair<std::string, std::size_t>>{
+           {"lfbo_rollout_clear", 0}, {"lfbo_rollout_14L", 0}, {"lfbo_frames_1080p", 3}}) {
+    const vision::Sequence s = vision::loadSequence(data + name);
+    const auto& frame = s.frames.at(index);
+    const cv::Mat image = vision::readImage(frame.image_path);
+    std::vector<vision::CornerPrior> priors;
+    for (auto c : {geometry::RunwayCorner::FarLeft, geometry::RunwayCorner::FarRight}) {
+      REQUIRE(frame.truth[static_cast<int>(c)].visible);
+      priors.push_back({c, frame.truth[static_cast<int>(c)].uv + Vector2d(1.5, -1.0), Matrix2d::Identity() * 9.0});
+    }
+    const vision::Detection full = vision::RunwayDetector(params).detect(image, priors);
+    params.track_far_band_px = 100;
+    const vision::Detection band = vision::RunwayDetector(params).detect(image, priors);
+    params.track_far_band_px = 0;
+    INFO(name << ": " << band.reason);
+    REQUIRE(full.corners.size() == 2);
+    REQUIRE(band.corners.size() == 2);
+    for (const auto& c : band.corners) {
+      const auto* f = full.find(c.corner);
+      REQUIRE(f);
+      CHECK((c.uv - f->uv).norm() < 0.05);
+      CHECK((c.uv - frame.truth[static_cast<int>(c.corner)].uv).norm() < 1.0);
+    }
   }
 }

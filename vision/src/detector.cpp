@@ -920,6 +920,9 @@ const std::vector<ParameterInfo>& parameterTable() {
        "tracking: the search region extends this many prior sigmas around the predicted corners, and "
        "detections farther than this (Mahalanobis) from their prediction are dropped"},
       {"track_margin_px", &P::track_margin_px, 0, 500, false, "tracking: margin added to the search region (px)"},
+      {"track_far_band_px", &P::track_far_band_px, 0, 4096, false,
+       "tracking with only the far corners predicted (the roll-out): rows searched below the predicted far end's "
+       "region, across the image's width (0: down to the image bottom)"},
       {"track_min_region_px", &P::track_min_region_px, 0, 4096, false,
        "tracking: the search region is at least this wide and high (px), so that a prediction of one corner "
        "or one side still holds both edges"},
@@ -1152,8 +1155,11 @@ Detection RunwayDetector::detect(const cv::Mat& input, const std::vector<CornerP
     const bool near_predicted = std::any_of(priors.begin(), priors.end(), [](const CornerPrior& pr) {
       return pr.corner == RunwayCorner::NearLeft || pr.corner == RunwayCorner::NearRight;
     });
+    // Its edges need only a band below the far end to be found and fitted
+    // (track_far_band_px rows; 0: every row down to the bottom, which costs
+    // nearly a cold start).
     if (!near_predicted) {
-      v1 = height;
+      v1 = p.track_far_band_px > 0.0 ? std::max(v1, v0 + p.track_far_band_px) : height;
       u0 = std::min(u0, 0.0);
       u1 = std::max(u1, static_cast<double>(width));
     }
