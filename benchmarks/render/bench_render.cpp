@@ -17,6 +17,9 @@
 #include "hybridnav/render/plots.hpp"
 #include "hybridnav/render/renderer.hpp"
 #include "hybridnav/render/scene.hpp"
+#ifdef HYBRIDNAV_BENCH_APP
+#include "hybridnav/app/process_memory.hpp"
+#endif
 
 namespace {
 
@@ -186,4 +189,13 @@ BENCHMARK(BM_AirportFogOsmesa)
 BENCHMARK(BM_SensorEffects)->Arg(0)->Arg(10)->ArgName("blur_decipx")->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_Plot)->Unit(benchmark::kMillisecond)->UseRealTime();
 
-BENCHMARK_MAIN();
+int main(int argc, char** argv) {
+#ifdef HYBRIDNAV_BENCH_APP
+  hybridnav::app::keepFreedFrameMemory();  // as the hybridnav program does
+#endif
+  benchmark::Initialize(&argc, argv);
+  if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
+  benchmark::RunSpecifiedBenchmarks();
+  benchmark::Shutdown();
+  return 0;
+}

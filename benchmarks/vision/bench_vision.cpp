@@ -24,6 +24,7 @@
 #ifdef HYBRIDNAV_BENCH_APP
 #include "hybridnav/app/detector_params.hpp"
 #include "hybridnav/app/image_video.hpp"
+#include "hybridnav/app/process_memory.hpp"
 #endif
 
 namespace {
@@ -119,6 +120,9 @@ BENCHMARK(BM_DetectTrackingArea)->DenseRange(1, 3)->Unit(benchmark::kMillisecond
 }  // namespace
 
 int main(int argc, char** argv) {
+#ifdef HYBRIDNAV_BENCH_APP
+  hybridnav::app::keepFreedFrameMemory();  // as the hybridnav program does
+#endif
   cv::setNumThreads(1);  // one core: OpenCV's own thread pool off
   benchmark::Initialize(&argc, argv);
   if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;

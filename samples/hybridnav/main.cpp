@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "hybridnav/app/commands.hpp"
+#include "hybridnav/app/process_memory.hpp"
 #include "hybridnav_version.hpp"
 
 namespace {
@@ -27,6 +28,7 @@ void useInstalledAssets() {
 }  // namespace
 
 int main(int argc, char** argv) {
+  hybridnav::app::keepFreedFrameMemory();
   useInstalledAssets();
   if (argc >= 2 && (std::string(argv[1]) == "--version" || std::string(argv[1]) == "-V")) {
     std::cout << "hybridnav " << HYBRIDNAV_VERSION << " (commit " << HYBRIDNAV_COMMIT << ")\n";
