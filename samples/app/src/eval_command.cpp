@@ -878,7 +878,8 @@ std::string tuneHelp() {
          "NEES per dof nearer 1, then fewer values changed from the base parameters (a gate the tuning\n"
          "sequences never close is not tightened).\n"
          "covariance_scale only scales the reported covariance in cold mode, so its values are applied to the\n"
-         "detections of each run rather than run again (exact; it decides the NEES tie-break).\n"
+         "detections of each run rather than run again (exact; it decides the NEES tie-break); with a\n"
+         "line_model_sigma_px above 0, which is not scaled, each value runs the detector again.\n"
          "Writes tuning.csv (one row per combination), tradeoff.png (plots/), best_params.yaml, report.md,\n"
          "and with --score-frames heldout/detector_summary.json, heldout/report.md, heldout/detections.csv.\n";
 }
@@ -1088,9 +1089,13 @@ TuneSetup tuneSetup(const std::vector<std::string>& args) {
       continue;
     }
     // The detector run: these parameters with the base covariance_scale.
+    // Scaling the covariances afterwards is exact only without a line model
+    // error, which is added unscaled: with one, every scale runs on its own.
     vision::DetectorParams run_params = c.params;
-    run_params.covariance_scale = t.base.covariance_scale;
-    c.cov_factor = c.params.covariance_scale / t.base.covariance_scale;
+    if (c.params.line_model_sigma_px == 0.0) {
+      run_params.covariance_scale = t.base.covariance_scale;
+      c.cov_factor = c.params.covariance_scale / t.base.covariance_scale;
+    }
     std::size_t run = t.detectors.size();
     for (std::size_t r = 0; r < t.detectors.size(); ++r) {
       const auto& p = t.detectors[r].params();
