@@ -60,10 +60,9 @@ if [ "$assemble_only" = 0 ]; then
   # The parameters tuning does not vary: how finely the frames resolve an edge.
   # Anti-aliased frames hold each edge's position in its pixels' areas: the
   # partial-area far end (far_end_by_grey) and edges (area_edges) read them;
-  # point-sampled frames do not. Roll-out tracking searches 100 rows below the
-  # far end (track_far_band_px: the same corners, a fifth of the time).
+  # point-sampled frames do not.
   base=$(python3 -c "import sys; m = int(sys.argv[1]); print('edge_quantisation_px:', 1.0 / m if m > 1 else 1.0)
-if m > 1: print('far_end_by_grey: 1'); print('area_edges: 1'); print('track_far_band_px: 100')" "$msaa")
+if m > 1: print('far_end_by_grey: 1'); print('area_edges: 1')" "$msaa")
   # Frames and tuning are reused: a DIR made with another -m would mix them.
   if [ -f "$out/base_params.yaml" ] && [ "$(cat "$out/base_params.yaml")" != "$base" ]; then
     echo "detector_campaign.sh: $out was made with other frames ($(cat "$out/base_params.yaml")); accepted: the same -m, or another -o" >&2

@@ -17,4 +17,3 @@ error_correlation_px: 1
 max_pavement_level: 30
 covariance_scale: 2
 max_sigma_px: 1
-track_far_band_px: 100   # roll-out tracking: a band of 100 rows below the far end (docs/detector.md#speed)
