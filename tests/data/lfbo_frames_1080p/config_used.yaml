@@ -110,7 +110,7 @@ trajectory.touchdown_distance_m: 450
 trajectory.touchdown_offset_m: 0
 video.bias_tau_s: 5
 video.boresight_sigma_deg: 0
-video.camera: /work/main/assets/cameras/cockpit.yaml
+video.camera: assets/cameras/cockpit.yaml
 video.edge_margin_px: 2
 video.errors: on
 video.landmark_sigma_m: 0
