@@ -1,6 +1,6 @@
 # Every scenario key used by this run with its value, defaults included
 # (units as in the key names; see assets/scenarios/lfbo_approach.yaml).
-aerodrome: /work/main/assets/runways/lfbo.yaml
+aerodrome: assets/runways/lfbo.yaml
 baro.errors: on
 baro.loop_time_constant_s: 60
 baro.noise_sigma_m: 5
