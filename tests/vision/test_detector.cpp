@@ -638,8 +638,9 @@ TEST_CASE("corners sharing a line: the filter is handed that line's error once",
   }
   REQUIRE(draws >= 50);
   INFO("common shift, per dof: " << common / draws << "; each corner, per dof: " << single / corners);
-  CHECK(common / draws < 1.5);
-  CHECK(common / draws > 0.2);
+  // Measured: 0.60 per dof; 1.20 with each line's variance counted per corner.
+  CHECK(common / draws < 0.9);
+  CHECK(common / draws > 0.3);
   CHECK(single / corners < 1.5);
 }
 
@@ -672,7 +673,8 @@ TEST_CASE("track_far_band_px: tracking the roll-out's far end in a band below it
   // The roll-out frames of tests/data (1280 x 1024, far end 1.7 and 2.3 km
   // ahead) and the full-HD one: tracked from the far corners' truth off by
   // (1.5, -1) px at 3 px, searching every row below the far end (0: 500 to
-  // 750 rows) and a 100-row band: the corners agree to 0.05 px.
+  // 750 rows) and a band of 100 rows below the lower far corner: the corners
+  // agree to 0.05 px.
   vision::DetectorParams params = msaaParams(3);
   const std::string data = std::string(HYBRIDNAV_SOURCE_DIR) + "/tests/data/";
   for (const auto& [name, index] : std::vector<std::pair<std::string, std::size_t>>{

@@ -921,8 +921,8 @@ const std::vector<ParameterInfo>& parameterTable() {
        "detections farther than this (Mahalanobis) from their prediction are dropped"},
       {"track_margin_px", &P::track_margin_px, 0, 500, false, "tracking: margin added to the search region (px)"},
       {"track_far_band_px", &P::track_far_band_px, 0, 4096, false,
-       "tracking with only the far corners predicted (the roll-out): rows searched below the predicted far end's "
-       "region, across the image's width (0: down to the image bottom)"},
+       "tracking with only the far corners predicted (the roll-out): rows searched below the lowest predicted "
+       "far corner, across the image's width (at least track_min_region_px in all; 0: down to the image bottom)"},
       {"track_min_region_px", &P::track_min_region_px, 0, 4096, false,
        "tracking: the search region is at least this wide and high (px), so that a prediction of one corner "
        "or one side still holds both edges"},
@@ -1159,7 +1159,9 @@ Detection RunwayDetector::detect(const cv::Mat& input, const std::vector<CornerP
     // (track_far_band_px rows; 0: every row down to the bottom, which costs
     // nearly a cold start).
     if (!near_predicted) {
-      v1 = p.track_far_band_px > 0.0 ? std::max(v1, v0 + p.track_far_band_px) : height;
+      double far_v = -1e18;
+      for (const auto& pr : priors) far_v = std::max(far_v, pr.uv.y());
+      v1 = p.track_far_band_px > 0.0 ? std::max(v1, far_v + p.track_far_band_px) : height;
       u0 = std::min(u0, 0.0);
       u1 = std::max(u1, static_cast<double>(width));
     }
@@ -1407,6 +1409,9 @@ Detection RunwayDetector::detect(const cv::Mat& input, const std::vector<CornerP
     d.cov_px2 = crossingCovariance(edge, end, lineVariance(edge, *x), lineVariance(end, *x));
     d.confidence = confidenceOf(h, ef, nf, p.min_contrast);
     if (d.confidence < p.min_confidence) return;
+    // The tracking gate reads the covariance before the shared lines'
+    // multiplicities (which depend on the corners that pass it): stricter
+    // than the filter's own gate on the reported covariance.
     for (const auto& pr : priors)
       if (pr.corner == c) {
         const Vector2d e = d.uv - pr.uv;

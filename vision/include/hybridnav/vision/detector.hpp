@@ -76,7 +76,7 @@ struct DetectorParams {
   double track_sigma_scale = 4;         ///< tracking: search region = prediction +- this many sigma ...
   double track_margin_px = 10;          ///< ... plus this margin
   double track_min_region_px = 160;     ///< tracking: smallest width and height of the search region
-  double track_far_band_px = 0;         ///< tracking the far end alone: rows searched below it (0: to the image bottom)
+  double track_far_band_px = 0;         ///< tracking the far end alone: rows searched below the lowest predicted far corner (0: to the image bottom)
   double refine_blur_sigma_px = -1;     ///< smoothing where ends and edge points are located (negative: blur_sigma_px)
   double sigma_floor_px = 0.08;         ///< lower bound of the reported corner sigma
   double far_end_by_grey = 0;           ///< 1: the grey level too finds and locates a far end seen from the runway
