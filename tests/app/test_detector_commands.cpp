@@ -274,6 +274,41 @@ TEST_CASE("tune: a small grid on a sequence, and bad grids", "[app][detector]") 
   CHECK_THAT(bad.err, Contains("--frames"));
 }
 
+TEST_CASE("tune: covariance_scale values share a detector run only without a line model error",
+          "[app][detector]") {
+  // Scaling the covariances after one run is exact for covariance_scale
+  // alone (NEES exactly inversely proportional); line_model_sigma_px is
+  // added unscaled, so with it each scale must run the detector itself.
+  const std::string seq = std::string(HYBRIDNAV_SOURCE_DIR) + "/tests/data/lfbo_frames";
+  const fs::path dir = tempDir("tune_model");
+  writeFile(dir / "grid.yaml", "covariance_scale: [1, 4]\n");
+  auto neesRatio = [&](const std::string& base) {
+    writeFile(dir / "base.yaml", base);
+    const fs::path out = fs::temp_directory_path() / "hybridnav_detcmd_tune_model_out";
+    fs::remove_all(out);
+    const Captured c = run("tune", {"--frames", seq, "--out", out.string(), "--grid", (dir / "grid.yaml").string(),
+                                    "--params", (dir / "base.yaml").string(), "--quiet"});
+    REQUIRE(c.code == 0);
+    std::ifstream csv(out / "tuning.csv");
+    std::string line;
+    std::getline(csv, line);  // header: covariance_scale, detection_rate, rms_px, p95_px, max_px, gross_rate, nees_per_dof
+    std::vector<double> nees;
+    while (std::getline(csv, line)) {
+      std::stringstream ss(line);
+      std::string cell;
+      for (int k = 0; k <= 6 && std::getline(ss, cell, ','); ++k)
+        if (k == 6) nees.push_back(std::stod(cell));
+    }
+    REQUIRE(nees.size() == 2);
+    REQUIRE(nees[1] > 0.0);
+    return nees[0] / nees[1];
+  };
+  CHECK(neesRatio("edge_quantisation_px: 0.25\n") == Approx(4.0).epsilon(1e-6));
+  const double with_model = neesRatio("edge_quantisation_px: 0.25\nline_model_sigma_px: 0.3\n");
+  CHECK(with_model < 3.5);
+  CHECK(with_model > 1.0);
+}
+
 TEST_CASE("detector parameter YAML round-trips", "[app][detector]") {
   hybridnav::vision::DetectorParams p;
   p.canny_low = 17;
