@@ -38,7 +38,6 @@ const vision::Sequence& sequence(const std::string& folder) {
     it = loaded.emplace(folder, vision::loadSequence(std::string(HYBRIDNAV_SOURCE_DIR) + "/tests/data/" + folder)).first;
   return it->second;
 }
-const vision::Sequence& frames() { return sequence("lfbo_frames"); }
 
 const cv::Mat& image(const std::string& folder, std::size_t i) {
   static std::map<std::string, std::vector<cv::Mat>> images;
@@ -47,7 +46,6 @@ const cv::Mat& image(const std::string& folder, std::size_t i) {
     for (const auto& f : sequence(folder).frames) v.push_back(vision::readImage(f.image_path));
   return v.at(i);
 }
-const cv::Mat& image(std::size_t i) { return image("lfbo_frames", i); }
 
 /// The navigation prediction of a tracking frame: the truth off by (1.5, -1) px, sigma 3 px.
 std::vector<vision::CornerPrior> priors(const vision::Sequence& s, std::size_t i) {
@@ -60,27 +58,35 @@ std::vector<vision::CornerPrior> priors(const vision::Sequence& s, std::size_t i
   }
   return out;
 }
-std::vector<vision::CornerPrior> priors(std::size_t i) { return priors(frames(), i); }
+
+/// Detects on frame state.range(0) of the stored sequence `folder`, cold or
+/// tracking from priors(); the label names the frame's size and range.
+void measure(benchmark::State& state, const vision::RunwayDetector& detector, const std::string& folder,
+             bool tracking) {
+  const std::size_t i = static_cast<std::size_t>(state.range(0));
+  const vision::Sequence& s = sequence(folder);
+  const cv::Mat& frame = image(folder, i);
+  const auto prior = tracking ? priors(s, i) : std::vector<vision::CornerPrior>{};
+  std::size_t corners = 0;
+  for (auto _ : state) {
+    const vision::Detection d = detector.detect(frame, prior);
+    corners = d.corners.size();
+    benchmark::DoNotOptimize(corners);
+  }
+  state.counters["corners"] = static_cast<double>(corners);
+  state.counters["frames_per_s"] = benchmark::Counter(static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
+  state.SetLabel(std::to_string(frame.cols) + "x" + std::to_string(frame.rows) + ", " +
+                 std::to_string(static_cast<int>(s.frames.at(i).distance_to_threshold_m)) + " m to the threshold");
+}
 
 void run(benchmark::State& state, bool tracking, bool area = false) {
-  const std::size_t i = static_cast<std::size_t>(state.range(0));
   vision::DetectorParams params;
   if (area) {
     params.far_end_by_grey = 1;
     params.area_edges = 1;
     params.refine_blur_sigma_px = 0.4;
   }
-  const vision::RunwayDetector detector(params);
-  const auto prior = tracking ? priors(i) : std::vector<vision::CornerPrior>{};
-  std::size_t corners = 0;
-  for (auto _ : state) {
-    const vision::Detection d = detector.detect(image(i), prior);
-    corners = d.corners.size();
-    benchmark::DoNotOptimize(corners);
-  }
-  state.counters["corners"] = static_cast<double>(corners);
-  state.counters["frames_per_s"] = benchmark::Counter(static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
-  state.SetLabel(std::to_string(static_cast<int>(frames().frames.at(i).distance_to_threshold_m)) + " m to the threshold");
+  measure(state, vision::RunwayDetector(params), "lfbo_frames", tracking);
 }
 
 void BM_DetectCold(benchmark::State& state) { run(state, false); }
@@ -90,20 +96,8 @@ void BM_DetectTrackingArea(benchmark::State& state) { run(state, true, true); }
 
 #ifdef HYBRIDNAV_BENCH_APP
 void run1080p(benchmark::State& state, bool tracking) {
-  const std::size_t i = static_cast<std::size_t>(state.range(0));
-  const vision::Sequence& s = sequence("lfbo_frames_1080p");
-  const vision::RunwayDetector detector(app::loadDetectorParams(app::defaultDetectorParamsPath()));
-  const cv::Mat& frame = image("lfbo_frames_1080p", i);
-  const auto prior = tracking ? priors(s, i) : std::vector<vision::CornerPrior>{};
-  std::size_t corners = 0;
-  for (auto _ : state) {
-    const vision::Detection d = detector.detect(frame, prior);
-    corners = d.corners.size();
-    benchmark::DoNotOptimize(corners);
-  }
-  state.counters["corners"] = static_cast<double>(corners);
-  state.SetLabel(std::to_string(frame.cols) + "x" + std::to_string(frame.rows) + ", " +
-                 std::to_string(static_cast<int>(s.frames.at(i).distance_to_threshold_m)) + " m to the threshold");
+  measure(state, vision::RunwayDetector(app::loadDetectorParams(app::defaultDetectorParamsPath())),
+          "lfbo_frames_1080p", tracking);
 }
 void BM_Detect1080pCold(benchmark::State& state) { run1080p(state, false); }
 void BM_Detect1080pTracking(benchmark::State& state) { run1080p(state, true); }

@@ -11,9 +11,9 @@ namespace hybridnav::app {
 /// buffers (the renderer's and Mesa's, the detector's working images: 4 to
 /// 33 MB each at 1280 x 1024 to 1920 x 1080). glibc serves blocks above its
 /// mmap threshold by mmap and trims the heap top above its trim threshold, so
-/// each epoch page-faulted every buffer in again: measured on a 2-core VM,
-/// 85 ms of a 91 ms cold detection at 1920 x 1080, and 63 -> about 30 ms for a
-/// 4x MSAA frame (docs/detector.md#speed, docs/renderer.md#speed). The memory
+/// each epoch page-faulted every buffer in again: measured on a 2-core VM, a
+/// 1920 x 1080 cold detection 98-132 ms -> 6-7 ms of CPU, a 4x MSAA frame
+/// 63 -> 54.5 ms (docs/detector.md#speed, docs/renderer.md#speed). The memory
 /// kept is what a run's largest epoch used. glibc only; elsewhere a no-op.
 inline void keepFreedFrameMemory() {
 #ifdef M_MMAP_THRESHOLD
