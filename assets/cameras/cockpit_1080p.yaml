@@ -1,17 +1,7 @@
-# The cockpit camera of cockpit.yaml at full HD, as a landing video's camera
-# records (used for the detector's speed at 1920 x 1080, bench_vision): the
-# same mount and 45 deg horizontal field of view; originally (cockpit.yaml):
-# a forward-looking camera in the nose of an airliner (A320-size), as the thesis'
-# video sensor (chapter 4) would be mounted: 1280 x 1024 px, 45 deg horizontal
-# field of view, looking forward and 5 deg down so that the runway sits near
-# the image centre on a 3 deg glide slope (pitch about +2.5 deg) and the
-# horizon is in view on the ground.
-#
-# Pixel convention: u to the right, v down, the centre of the top-left pixel is
-# (0, 0), so a centred principal point is ((width - 1) / 2, (height - 1) / 2).
-# Camera frame: z along the optical axis, x right, y down. Mount angles are
-# the z-y-x (yaw, pitch, roll) angles of the sensor axes (x along the optical
-# axis, y right, z down) from the body axes (x forward, y right, z down).
+# The cockpit camera of cockpit.yaml (its mount, its 45 deg horizontal field of
+# view, its pixel and frame conventions, documented there) at full HD, as a
+# landing video's camera records: used for the detector's speed at 1920 x 1080
+# (bench_vision, tests/data/lfbo_frames_1080p).
 name: cockpit_1080p
 intrinsics:
   width_px: 1920
