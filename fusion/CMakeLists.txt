@@ -17,6 +17,7 @@ add_library(hybridnav_fusion
   src/pseudorange_model.cpp
   src/wheel_speed.cpp
   src/video_model.cpp
+  src/corner_error_model.cpp
   src/video_source.cpp
   src/measurement.cpp
   src/simulated_sources.cpp

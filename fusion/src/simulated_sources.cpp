@@ -218,6 +218,7 @@ VideoGeometrySource::VideoGeometrySource(const Scenario& scenario, const TruthHi
       errors_on_(scenario.videoErrorsOn()),
       keep_(keep_log) {
   spec_.validate();
+  if (spec_.corner_errors && errors_on_) corner_errors_.emplace(*spec_.corner_errors, spec_.corner_errors_seed.value_or(scenario.seed));
   if (keep_) log_ = videoLogHeader();
 }
 
@@ -240,6 +241,7 @@ MeasurementBatch VideoGeometrySource::measure(const FilterPrior& prior) {
   const geometry::CameraIntrinsics& k = spec_.camera.intrinsics;
   const Eigen::Matrix3d R_bore = errors_.R_bore();
   pending_.clear();
+  if (corner_errors_) corner_errors_->advance(t_capture);
   for (const PointE& landmark : landmarks_) {
     // The world is where the aerodrome data say, plus the run's survey error.
     const Eigen::Vector3d true_e = landmark.position_e + survey_C_n2e_ * errors_.survey_offset_n_m;
@@ -256,9 +258,17 @@ MeasurementBatch VideoGeometrySource::measure(const FilterPrior& prior) {
       truth_uv = geometry::anglesToPixel(k, {std::atan(tangent.y()), std::atan(tangent.x())});
     }
     const double n_u = noise_.normal(), n_v = noise_.normal();
-    const Eigen::Vector2d uv = errors_on_ ? truth_uv + spec_.noise_px * Eigen::Vector2d(n_u, n_v) : truth_uv;
+    Eigen::Vector2d uv = errors_on_ ? truth_uv + spec_.noise_px * Eigen::Vector2d(n_u, n_v) : truth_uv;
     const double sigma = std::max(spec_.noise_px, 0.01);
-    const Eigen::Matrix2d cov = Eigen::Matrix2d::Identity() * sigma * sigma;
+    Eigen::Matrix2d cov = Eigen::Matrix2d::Identity() * sigma * sigma;
+    const auto line_side = spec_.corner_errors ? cornerLineSide(landmark.name) : std::nullopt;
+    if (line_side) {
+      // A detector's error model: its error, and the covariance it would report.
+      const double range_m = p_c.norm();
+      uv = truth_uv;
+      if (corner_errors_) uv += corner_errors_->error(s.on_ground, (*line_side)[0], (*line_side)[1], range_m);
+      cov = spec_.corner_errors->reported(s.on_ground, (*line_side)[0], range_m);
+    }
     VideoLogRow p;
     p.frame = frame;
     p.t_s = t_capture;
@@ -268,8 +278,11 @@ MeasurementBatch VideoGeometrySource::measure(const FilterPrior& prior) {
     p.range_m = p_c.norm();
     p.cov_px2 = cov;
     if (keep_) p.prediction = predictPixel(prior, spec_.camera, landmark.position_e, survey_C_n2e_);
-    const bool bias = requestMeasurementBias(spec_, prior, landmark.name, spec_.bias_sigma_px.value_or(0.0), batch);
-    batch.measurements.push_back({landmark.name, videoMeasurementModel(spec_, landmark, uv, cov, bias)});
+    const double bias_sigma_px = spec_.bias_sigma_px.value_or(0.0);
+    const bool bias = requestMeasurementBias(spec_, prior, landmark.name, bias_sigma_px, batch);
+    // As the image source: with a bias state the filter takes the rest of the covariance as white.
+    const Eigen::Matrix2d R_px2 = bias ? whitePart(cov, bias_sigma_px) : cov;
+    batch.measurements.push_back({landmark.name, videoMeasurementModel(spec_, landmark, uv, R_px2, bias)});
     pending_.push_back(p);
   }
   if (batch.measurements.empty()) return batch;

@@ -60,6 +60,7 @@ void VideoSpec::validate() const {
   if (bias_sigma_px) requireRange("video.bias_sigma_px", *bias_sigma_px, 0.0, 100.0, "px");
   requireRange("video.bias_tau_s", bias_tau_s, 0.01, 1e6, "s");
   if (gate) gate->validate();
+  if (corner_errors) corner_errors->validate();
   camera.validate();
 }
 

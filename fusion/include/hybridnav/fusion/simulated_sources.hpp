@@ -94,6 +94,7 @@ class VideoGeometrySource : public MeasurementSource {
   Eigen::Matrix3d survey_C_n2e_;
   VideoRunErrors errors_;
   RandomStream noise_;
+  std::optional<CornerErrorProcess> corner_errors_;  // spec_.corner_errors, with the errors on
   bool errors_on_;
   bool blocks_added_ = false;
   bool keep_;

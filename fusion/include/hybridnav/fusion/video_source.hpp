@@ -15,6 +15,7 @@
 #include <string>
 #include <vector>
 
+#include "hybridnav/fusion/corner_error_model.hpp"
 #include "hybridnav/fusion/earth.hpp"
 #include "hybridnav/fusion/ekf.hpp"
 #include "hybridnav/fusion/measurement.hpp"
@@ -54,6 +55,13 @@ Eigen::Matrix3d thresholdFrame_n2e(const geometry::Runway& landing);
 struct VideoSpec {
   double rate_hz = 10.0;    ///< thesis 6.2.1.4
   double noise_px = 3.0;    ///< white pixel noise, one sigma per axis (thesis 4.1.8.4)
+  /// The geometry simulator only: a detector's measured error model for the
+  /// threshold corners instead of noise_px (other landmarks keep noise_px).
+  std::optional<CornerErrorModel> corner_errors;
+  /// The seed of corner_errors' draws; unset: the run's. Set, every run of a
+  /// campaign sees the same detector errors, as image runs through the same
+  /// frames do.
+  std::optional<std::uint64_t> corner_errors_seed;
   double latency_s = 0.0;   ///< delivery delay after the capture
   /// true: stamped with the capture time (the filter fuses it at its time of
   /// validity); false: treated as if current (stamped at delivery).

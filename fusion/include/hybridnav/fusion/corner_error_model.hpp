@@ -1,0 +1,107 @@
+#pragma once
+/// \file
+/// A statistical model of a runway-corner detector's pixel error, for the
+/// video simulated from the geometry: what a detector measured against the
+/// renderer's truth (per range bin, per image axis, separately for the near
+/// and the far threshold line), drawn afresh in every run.
+///
+/// A detector's error is neither white nor the same at every range. Measured
+/// on rendered approaches (docs/end_to_end.md), the far corners' horizontal
+/// error between 1 and 4 km is several times the rest; the error of one
+/// corner on consecutive frames is correlated over seconds (the scene's
+/// sub-pixel phase changes slowly); and the two corners of one line share
+/// their errors: opposite in u (the line's apparent width), alike in v (the
+/// line's height). The thesis simulates its video with white noise of one
+/// figure (thesis 4.1.8.4, 6.2.1.4); with that, a geometry run cannot predict
+/// an image run. This model keeps the white noise's single mechanism (one
+/// error per corner and frame) and adds the measured structure:
+///
+///   e_left  = s(r) (sqrt((1 + rho) / 2) z_common + sqrt((1 - rho) / 2) z_diff)
+///   e_right = s(r) (sqrt((1 + rho) / 2) z_common - sqrt((1 - rho) / 2) z_diff)
+///
+/// per line and axis, where s(r) is the error's standard deviation in the
+/// range bin of the corner, rho(r) the left-right correlation there (both
+/// change with range: measured, the far line's horizontal error at 1-2 km is
+/// nearly all width, rho -0.9, and at 2-4 km -0.4), and z_common,
+/// z_diff independent unit-variance processes, each the sum of first-order
+/// Gauss-Markov components (variance `fraction`, correlation time `tau_s`)
+/// and a white rest. Then each corner's error has variance s(r)^2, the pair
+/// correlation rho, and the autocorrelation sum_j fraction_j exp(-dt / tau_j).
+/// The filter is given `reported_px`, what the detector reported in the same
+/// bin, as its measurement sigma: the reference then weights the video as
+/// the image run's filter does.
+#include <Eigen/Core>
+#include <array>
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "hybridnav/fusion/random.hpp"
+
+namespace hybridnav::fusion {
+
+struct CornerErrorAxis {
+  /// One per range bin (CornerErrorModel::range_edges_m), px: the error's
+  /// standard deviation, and the sigma the detector reports (the filter's).
+  std::vector<double> sigma_px;
+  std::vector<double> reported_px;
+  /// One per range bin: the correlation of the left and the right corner's
+  /// errors in one frame (near -1 where the line's apparent width is wrong,
+  /// near +1 where the whole line is off).
+  std::vector<double> pair_correlation;
+  struct Component {
+    double fraction = 0.0;  ///< share of the variance, in [0, 1]
+    double tau_s = 1.0;     ///< correlation time
+  };
+  /// The slowly varying parts; the remaining share of the variance is white.
+  std::vector<Component> components;
+};
+
+struct CornerErrorModel {
+  /// Ascending upper edges of the range bins (m); the last bin is open, so
+  /// there is one bin more than edges.
+  std::vector<double> range_edges_m;
+  /// [phase][line][axis]: phase 0 in the air, 1 on the ground (the roll-out:
+  /// from a camera 3 to 5 m high the runway is seen at grazing angles, and
+  /// the far line's errors are not those of the same range in the air);
+  /// line 0 the near (landing) threshold, 1 the far end; axis 0 u (right),
+  /// 1 v (down).
+  std::array<std::array<std::array<CornerErrorAxis, 2>, 2>, 2> phases;
+  std::size_t bins() const { return range_edges_m.size() + 1; }
+  std::size_t bin(double range_m) const;
+  /// The covariance the filter is given for a corner of `line` at range_m
+  /// (diagonal, the reported sigmas squared, px^2).
+  Eigen::Matrix2d reported(bool on_ground, int line, double range_m) const;
+  /// Throws std::invalid_argument naming the field and what is accepted.
+  void validate() const;
+};
+
+/// The line (0 near, 1 far) and side (0 left, 1 right) of a threshold corner
+/// named as runwayCorners_e names them; nothing for another landmark.
+std::optional<std::array<int, 2>> cornerLineSide(const std::string& name);
+
+/// Draws a CornerErrorModel's errors for the four threshold corners, frame
+/// after frame, from its own seeded stream. The processes run on while the
+/// corners are out of view (exact Gauss-Markov steps over any interval).
+class CornerErrorProcess {
+ public:
+  CornerErrorProcess(CornerErrorModel model, std::uint64_t seed);
+  /// Moves every process to time t_s (>= the last time) and draws the frame's white parts.
+  void advance(double t_s);
+  /// The pixel error (u, v) of the corner on `line`, `side` at range_m, this frame.
+  Eigen::Vector2d error(bool on_ground, int line, int side, double range_m) const;
+  const CornerErrorModel& model() const { return model_; }
+
+ private:
+  CornerErrorModel model_;
+  RandomStream rng_;
+  std::optional<double> t_s_;
+  /// [phase][line][axis][mode]: mode 0 common, 1 differential; the components' states.
+  template <typename T>
+  using PerMode = std::array<std::array<std::array<std::array<T, 2>, 2>, 2>, 2>;
+  PerMode<std::vector<double>> state_;
+  PerMode<double> z_{};  // this frame's unit-variance values
+};
+
+}  // namespace hybridnav::fusion

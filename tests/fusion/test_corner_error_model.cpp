@@ -1,0 +1,128 @@
+// The corner error model of the geometry video against its own statistics:
+// each corner's variance per range bin and phase, the left-right correlation,
+// the autocorrelation of its Gauss-Markov components over even and uneven
+// steps, and its validation of malformed models.
+#include <catch2/catch.hpp>
+#include <cmath>
+#include <vector>
+
+#include "hybridnav/fusion/corner_error_model.hpp"
+
+using namespace hybridnav::fusion;
+
+namespace {
+
+CornerErrorAxis axis(std::vector<double> sigma, std::vector<double> rho, std::vector<CornerErrorAxis::Component> c) {
+  CornerErrorAxis a;
+  a.sigma_px = std::move(sigma);
+  a.reported_px = std::vector<double>(a.sigma_px.size(), 0.3);
+  a.pair_correlation = std::move(rho);
+  a.components = std::move(c);
+  return a;
+}
+
+/// Two range bins (edge 2 km). Far line on the ground: u mostly width error,
+/// half of it slow (2 s); v white, alike on both sides.
+CornerErrorModel testModel() {
+  CornerErrorModel m;
+  m.range_edges_m = {2000.0};
+  for (auto& phase : m.phases)
+    for (auto& line : phase)
+      for (auto& a : line) a = axis({0.1, 0.2}, {0.0, 0.0}, {});
+  m.phases[1][1][0] = axis({0.5, 2.0}, {0.2, -0.8}, {{0.5, 2.0}});
+  m.phases[1][1][1] = axis({0.3, 0.1}, {0.6, 0.9}, {});
+  return m;
+}
+
+struct Moments {
+  double n = 0, xx = 0, yy = 0, xy = 0;
+  void add(double x, double y) {
+    ++n;
+    xx += x * x;
+    yy += y * y;
+    xy += x * y;
+  }
+  double varX() const { return xx / n; }
+  double correlation() const { return xy / std::sqrt(xx * yy); }
+};
+
+}  // namespace
+
+TEST_CASE("corner errors: variance by bin and phase, left-right correlation", "[video][noise]") {
+  CornerErrorProcess p(testModel(), 7);
+  Moments far_u_3km, far_v_3km, far_u_1km, air_far_u;
+  for (int k = 0; k < 200000; ++k) {
+    p.advance(0.1 * k);
+    const auto l3 = p.error(true, 1, 0, 3000.0), r3 = p.error(true, 1, 1, 3000.0);
+    const auto l1 = p.error(true, 1, 0, 1000.0), r1 = p.error(true, 1, 1, 1000.0);
+    far_u_3km.add(l3.x(), r3.x());
+    far_v_3km.add(l3.y(), r3.y());
+    far_u_1km.add(l1.x(), r1.x());
+    air_far_u.add(p.error(false, 1, 0, 3000.0).x(), 0.0);
+  }
+  // The slow part leaves about 200000 / 40 independent samples: 2 % on a variance, 0.03 on a correlation.
+  CHECK(std::sqrt(far_u_3km.varX()) == Approx(2.0).epsilon(0.03));
+  CHECK(far_u_3km.correlation() == Approx(-0.8).margin(0.03));
+  CHECK(std::sqrt(far_u_1km.varX()) == Approx(0.5).epsilon(0.03));
+  CHECK(far_u_1km.correlation() == Approx(0.2).margin(0.03));
+  CHECK(std::sqrt(far_v_3km.varX()) == Approx(0.1).epsilon(0.01));
+  CHECK(far_v_3km.correlation() == Approx(0.9).margin(0.01));
+  CHECK(std::sqrt(air_far_u.varX()) == Approx(0.2).epsilon(0.01));  // the air's own figures
+  CHECK(testModel().reported(true, 1, 3000.0)(0, 0) == Approx(0.09));
+}
+
+TEST_CASE("corner errors: autocorrelation of the Gauss-Markov part, even and uneven steps", "[video][noise]") {
+  // rho(dt) = 0.5 exp(-dt / 2 s) for the far line's u on the ground; v is white.
+  for (const bool uneven : {false, true}) {
+    CornerErrorProcess p(testModel(), uneven ? 11 : 13);
+    Moments lag_u, lag_v;
+    double t = 0.0;
+    p.advance(t);
+    Eigen::Vector2d last = p.error(true, 1, 0, 3000.0);
+    for (int k = 0; k < 100000; ++k) {
+      // 1 s between the samples, in one step or in ten uneven ones (the process runs on unseen).
+      if (uneven) {
+        for (int j = 0; j < 4; ++j) p.advance(t += 0.25);
+      } else {
+        p.advance(t += 1.0);
+      }
+      const Eigen::Vector2d e = p.error(true, 1, 0, 3000.0);
+      lag_u.add(last.x(), e.x());
+      lag_v.add(last.y(), e.y());
+      last = e;
+    }
+    CHECK(lag_u.correlation() == Approx(0.5 * std::exp(-0.5)).margin(0.02));
+    CHECK(lag_v.correlation() == Approx(0.0).margin(0.02));
+  }
+}
+
+TEST_CASE("corner errors: the same seed draws the same errors; time may not go back", "[video][noise]") {
+  CornerErrorProcess a(testModel(), 5), b(testModel(), 5), c(testModel(), 6);
+  a.advance(1.0);
+  b.advance(1.0);
+  c.advance(1.0);
+  CHECK(a.error(true, 1, 1, 3000.0) == b.error(true, 1, 1, 3000.0));
+  CHECK(a.error(true, 1, 1, 3000.0) != c.error(true, 1, 1, 3000.0));
+  CHECK_THROWS_AS(a.advance(0.5), std::invalid_argument);
+  CHECK(cornerLineSide("far_right") == std::array<int, 2>{1, 1});
+  CHECK_FALSE(cornerLineSide("tower"));
+}
+
+TEST_CASE("corner errors: a malformed model names its field", "[video][noise]") {
+  auto fails = [](auto edit, const std::string& field) {
+    CornerErrorModel m = testModel();
+    edit(m);
+    try {
+      m.validate();
+      FAIL("accepted a malformed model: " << field);
+    } catch (const std::invalid_argument& e) {
+      CHECK_THAT(e.what(), Catch::Contains(field));
+    }
+  };
+  fails([](CornerErrorModel& m) { m.phases[0][1][0].sigma_px.push_back(1.0); }, "air.far.u.sigma_px");
+  fails([](CornerErrorModel& m) { m.phases[1][0][1].reported_px[0] = 0.0; }, "ground.near.v.reported_px.0");
+  fails([](CornerErrorModel& m) { m.phases[0][0][0].pair_correlation[1] = 1.5; }, "air.near.u.pair_correlation.1");
+  fails([](CornerErrorModel& m) { m.phases[1][1][0].components.push_back({0.6, 1.0}); }, "sum of fractions");
+  fails([](CornerErrorModel& m) { m.phases[0][1][1].sigma_px[0] = std::nan(""); }, "air.far.v.sigma_px.0");
+  fails([](CornerErrorModel& m) { m.range_edges_m = {2000.0, 1000.0}; }, "ascending");
+}
