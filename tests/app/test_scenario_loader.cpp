@@ -2,9 +2,11 @@
 #include <catch2/catch.hpp>
 #include <filesystem>
 #include <fstream>
+#include <sstream>
 
 #include "hybridnav/app/config.hpp"
 #include "hybridnav/app/scenario_loader.hpp"
+#include "hybridnav/fusion/simulation.hpp"
 #include "hybridnav/geometry/rotation.hpp"
 
 using namespace hybridnav;
@@ -99,4 +101,57 @@ TEST_CASE("aerodrome landmarks load with ellipsoidal heights", "[app][scenario]"
   CHECK(a.landmarks[0].name == "arp");
   CHECK(a.landmarks[0].h_m == Approx(499 * 0.3048 + 48.8));
   CHECK(a.landmarks[0].lat_rad * geometry::kRadToDeg == Approx(43.635));
+}
+
+TEST_CASE("a corner error model loads into the geometry video; bad ones are named", "[app][scenario][video]") {
+  const std::string axis = "{sigma_px: [0.1, 0.8], reported_px: [0.2, 1.5], pair_correlation: [0.5, -0.9], "
+                           "components: [{fraction: 0.5, tau_s: 3}]}";
+  const std::string line = "{u: " + axis + ", v: " + axis + "}";
+  const std::string air_only = "range_edges_m: [2000]\nair: {near: " + line + ", far: " + line + "}\n";
+  const std::string path = tempFile("corner_model.yaml", air_only);
+  const auto loaded = app::loadScenario(kApproach, {"video.noise_model=" + path, "video.noise_model_seed=3"});
+  const auto& model = loaded.scenario.video.corner_errors;
+  REQUIRE(model);
+  CHECK(model->range_edges_m == std::vector<double>{2000.0});
+  CHECK(model->phases[1][1][0].sigma_px == std::vector<double>{0.1, 0.8});  // no ground phase: the air's
+  CHECK(model->phases[0][0][1].components.at(0).tau_s == 3.0);
+  CHECK(loaded.scenario.video.corner_errors_seed == 3u);
+  CHECK_FALSE(app::loadScenario(kApproach, {}).scenario.video.corner_errors);
+
+  // The geometry video then draws its errors and reports its covariance.
+  fusion::RunOptions o;
+  o.sensors.gnss = o.sensors.baro = o.sensors.video = true;
+  const auto run = fusion::runScenario(app::loadScenario(kApproach, {"video.noise_model=" + path, "run.start_s=330"}).scenario, o);
+  const std::string csv = run.source_outputs.at("video").files.at("video.csv");
+  std::istringstream rows(csv);
+  std::string row;
+  std::getline(rows, row);
+  int far_rows = 0;
+  double e2 = 0.0;
+  while (std::getline(rows, row)) {
+    std::vector<std::string> f;
+    std::stringstream cells(row);
+    for (std::string cell; std::getline(cells, cell, ',');) f.push_back(cell);
+    if (f.at(2).rfind("far_", 0) != 0 || std::stod(f.at(19)) < 2000.0) continue;  // far corners beyond 2 km
+    ++far_rows;
+    CHECK(std::stod(f.at(9)) == Approx(1.5 * 1.5));                                 // det_cov_uu_px2
+    e2 += std::pow(std::stod(f.at(7)) - std::stod(f.at(12)), 2);                     // det_u - truth_u
+  }
+  REQUIRE(far_rows > 100);
+  CHECK(std::sqrt(e2 / far_rows) == Approx(0.8).epsilon(0.35));  // a few correlation times only
+
+  auto rejects = [&](const std::string& text, const std::string& expected) {
+    const std::string bad = tempFile("corner_model_bad.yaml", text);
+    REQUIRE_THROWS_WITH(app::loadScenario(kApproach, {"video.noise_model=" + bad}),
+                        Catch::Contains(bad) && Catch::Contains(expected));
+  };
+  rejects("range_edges_m: [2000]\nair: {near: " + line + "}\n", "air.far.u.sigma_px");
+  std::string short_list = air_only;
+  short_list.replace(short_list.find("[0.1, 0.8]"), 10, "[0.1]");
+  rejects(short_list, "one per range bin");
+  rejects(air_only + "extra: 1\n", "extra");
+  REQUIRE_THROWS_WITH(app::loadScenario(kApproach, {"video.noise_model=/nonexistent.yaml"}),
+                      Catch::Contains("video.noise_model") && Catch::Contains("white, or a corner error model file"));
+  REQUIRE_THROWS_WITH(app::loadScenario(kApproach, {"video.noise_model_seed=3"}),
+                      Catch::Contains("video.noise_model_seed"));
 }

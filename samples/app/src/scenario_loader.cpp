@@ -133,12 +133,69 @@ void loadWheelSpeed(Config& c, fusion::WheelSpeedSpec& w) {
     w.lever_arms_b.push_back(vec3(c.numbers("wss.lever_arms_m." + std::to_string(i), 3, {0.0, 0.0, 0.0})));
 }
 
+/// One line's one axis of a corner error model file (`near.u.sigma_px`, ...).
+void loadCornerErrorAxis(Config& c, const std::string& prefix, std::size_t bins, fusion::CornerErrorAxis& axis) {
+  for (const auto& [name, values] : {std::pair{"sigma_px", &axis.sigma_px}, std::pair{"reported_px", &axis.reported_px},
+                                     std::pair{"pair_correlation", &axis.pair_correlation}}) {
+    const std::string key = prefix + "." + name;
+    if (c.sequenceSize(key) != bins)
+      c.fail(key, std::to_string(c.sequenceSize(key)) + " values",
+             std::to_string(bins) + " (one per range bin: one more than range_edges_m)");
+    *values = c.numbers(key, bins, {});
+  }
+  const std::size_t n = c.sequenceSize(prefix + ".components");
+  for (std::size_t j = 0; j < n; ++j) {
+    const std::string key = prefix + ".components." + std::to_string(j);
+    fusion::CornerErrorAxis::Component component;
+    component.fraction = c.number(key + ".fraction", 0.0, 0.0, 1.0, "");
+    component.tau_s = c.number(key + ".tau_s", 1.0, 1e-3, 1e6, "s");
+    axis.components.push_back(component);
+  }
+}
+
+}  // namespace
+
+fusion::CornerErrorModel loadCornerErrorModel(const std::string& path) {
+  if (!fs::is_regular_file(path)) throw ConfigError(path + ": corner error model file not found");
+  Config c = Config::load(path);
+  fusion::CornerErrorModel model;
+  const std::size_t edges = c.sequenceSize("range_edges_m");
+  model.range_edges_m = c.numbers("range_edges_m", edges, {});
+  const char* const lines[2] = {"near", "far"};
+  const char* const axes[2] = {"u", "v"};
+  // The ground phase is optional: without it the roll-out uses the air's figures.
+  const char* const phases[2] = {"air", c.has("ground") ? "ground" : "air"};
+  for (std::size_t p = 0; p < 2; ++p)
+    for (std::size_t l = 0; l < 2; ++l)
+      for (std::size_t a = 0; a < 2; ++a)
+        loadCornerErrorAxis(c, std::string(phases[p]) + "." + lines[l] + "." + axes[a], model.bins(),
+                            model.phases[p][l][a]);
+  c.rejectUnknownKeys();
+  try {
+    model.validate();
+  } catch (const std::invalid_argument& e) {
+    throw ConfigError(path + ": " + e.what());
+  }
+  return model;
+}
+
+namespace {
+
 /// video.*: the video sensor the filter uses (thesis 4.1.8, 6.2.1.4); the
 /// images' conditions are render.*.
 void loadVideo(Config& c, const std::string& scenario_path, fusion::VideoSpec& v) {
   v.errors = c.onOff("video.errors", true);
   v.rate_hz = c.number("video.rate_hz", v.rate_hz, 0.1, 1000.0, "Hz");
   v.noise_px = c.number("video.noise_px", v.noise_px, 0.0, 100.0, "px");
+  if (const std::string model = c.text("video.noise_model", "white"); model != "white") {
+    const std::string model_path = resolve(model, scenario_path);
+    if (!fs::is_regular_file(model_path))
+      c.fail("video.noise_model", "'" + model_path + "'", "white, or a corner error model file (docs/formats.md)");
+    c.echo("video.noise_model", absolutePath(model_path));
+    v.corner_errors = loadCornerErrorModel(model_path);
+    if (const auto seed = c.maybeInteger("video.noise_model_seed", 0, kMaxSeed))
+      v.corner_errors_seed = static_cast<std::uint64_t>(*seed);
+  }
   v.latency_s = c.number("video.latency_s", v.latency_s, 0.0, 5.0, "s");
   v.stamp_at_capture = c.choice("video.timestamp", "capture", {"capture", "arrival"}) == "capture";
   v.landmarks = *fusion::parseLandmarkSet(c.choice("video.landmarks", "corners", {"far", "corners", "all"}));

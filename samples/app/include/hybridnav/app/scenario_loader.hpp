@@ -25,6 +25,11 @@ std::string defaultScenarioPath();
 /// Loads an aerodrome asset. Throws ConfigError naming the file and key.
 geometry::Aerodrome loadAerodrome(const std::string& path);
 
+/// Loads a corner error model (video.noise_model: a detector's measured
+/// error per range bin, axis and threshold line, fusion/corner_error_model.hpp;
+/// docs/formats.md). Throws ConfigError naming the file and key.
+fusion::CornerErrorModel loadCornerErrorModel(const std::string& path);
+
 /// Conditions of the rendered images (render.* keys), handed by the program to
 /// hybridnav::render::Conditions (conditions.hpp, which documents them); the
 /// defaults leave frames unchanged.
