@@ -6,6 +6,11 @@
 #  - geometry:  GNSS, baro and video from the geometry, its white noise set to
 #               the detector's measured error (RMS per axis of the image
 #               campaign's first run, from its video.csv);
+#  - geometry_model: the same with the detector's error model fitted to that
+#               video.csv (scripts/corner_error_model.py: by range, phase,
+#               line and axis, correlated in time and between corners), drawn
+#               afresh in every run, and model_1 .. model_R: one draw of it
+#               shared by the 20 runs, as the image runs share their frames;
 #  - gnss_baro: GNSS and baro alone;
 #  - cat1, cat2, cat3: the image campaign at the RVR of each ICAO category, and
 #    GNSS and baro alone for the same seeds;
@@ -13,9 +18,10 @@
 # cold start, `detect`'s default parameters); and one markdown report of the
 # figures against what they are required to be.
 #
-#   scripts/end_to_end.sh [-n RUNS] [-c CAT_RUNS] [-o DIR] [-b HYBRIDNAV] [-f] [-a]
+#   scripts/end_to_end.sh [-n RUNS] [-c CAT_RUNS] [-r DRAWS] [-o DIR] [-b HYBRIDNAV] [-f] [-a]
 #
-# Defaults: 20 runs (5 per visibility category), DIR = results/end_to_end,
+# Defaults: 20 runs (5 per visibility category), 12 draws of the detector's
+# error model (a geometry campaign takes seconds), DIR = results/end_to_end,
 # HYBRIDNAV = build/bin/hybridnav. A campaign whose summary.json exists is kept
 # (-f: run every campaign again). -a only assembles DIR/report.md. An image run
 # renders about 1900 frames (from 10 km in); on an idle 2-core machine a run
@@ -25,16 +31,18 @@ set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 runs=20
 cat_runs=5
+draws=12
 out="$root/results/end_to_end"
 bin="$root/build/bin/hybridnav"
 force=0
 assemble_only=0
 invocation="scripts/end_to_end.sh $*"
-usage() { sed -n '2,24p' "$0" | sed 's/^# \{0,1\}//'; }
-while getopts "n:c:o:b:fah" opt; do
+usage() { sed -n '2,31p' "$0" | sed 's/^# \{0,1\}//'; }
+while getopts "n:c:r:o:b:fah" opt; do
   case "$opt" in
     n) runs="$OPTARG" ;;
     c) cat_runs="$OPTARG" ;;
+    r) draws="$OPTARG" ;;
     o) out="$OPTARG" ;;
     b) bin="$OPTARG" ;;
     f) force=1 ;;
@@ -43,7 +51,7 @@ while getopts "n:c:o:b:fah" opt; do
     *) usage >&2; exit 2 ;;
   esac
 done
-for v in "$runs" "$cat_runs"; do
+for v in "$runs" "$cat_runs" "$draws"; do
   [[ "$v" =~ ^[1-9][0-9]*$ ]] || { echo "end_to_end.sh: run count '$v': accepted an integer >= 1" >&2; exit 2; }
 done
 [[ "$assemble_only" == 1 || -x "$bin" ]] || { echo "end_to_end.sh: $bin: not an executable (build first)" >&2; exit 2; }
@@ -79,6 +87,16 @@ PY
 )
   echo "$noise" >"$out/detector_noise_px.txt"
   campaign geometry --runs "$runs" --sensors gnss,baro,video --set "video.noise_px=$noise" --quiet
+  # The detector's error model, fitted to the first image run; the image
+  # runs' filter settings (the corner bias states) for the reference.
+  echo "python3 scripts/corner_error_model.py $out/images/video.csv $out/detector_error_model.yaml" >>"$commands"
+  python3 "$root/scripts/corner_error_model.py" "$out/images/video.csv" "$out/detector_error_model.yaml"
+  model_sets=(--set "video.noise_model=$out/detector_error_model.yaml" --set video.bias_sigma_px=0.07)
+  campaign geometry_model --runs "$runs" --sensors gnss,baro,video "${model_sets[@]}" --quiet
+  for k in $(seq 1 "$draws"); do
+    campaign "model_$k" --runs "$runs" --sensors gnss,baro,video "${model_sets[@]}" \
+      --set "video.noise_model_seed=$((1000 + k))" --quiet
+  done
   campaign gnss_baro --runs "$runs" --sensors gnss,baro --quiet
   for v in cat1 cat2 cat3; do
     campaign "$v" --runs "$cat_runs" --sensors gnss,baro,video --video images --set "render.visibility=$v" --quiet
@@ -101,8 +119,11 @@ out, commands = sys.argv[1], sys.argv[2]
 def load(name):
     path = os.path.join(out, name, "summary.json")
     return json.load(open(path)) if os.path.isfile(path) else None
-S = {n: load(n) for n in ("images", "geometry", "gnss_baro", "cat1", "cat2", "cat3",
+S = {n: load(n) for n in ("images", "geometry", "geometry_model", "gnss_baro", "cat1", "cat2", "cat3",
                           "cat1_gnss_baro", "cat2_gnss_baro", "cat3_gnss_baro")}
+draws = []
+while load(f"model_{len(draws) + 1}"):
+    draws.append(load(f"model_{len(draws) + 1}"))
 def fmt(v):
     return "-" if v is None or v != v else f"{v:.3g}"
 def p95(name, win, key):
@@ -140,8 +161,37 @@ if img and geo and base:
         lines.append(f"- {win} {key}: images {fmt(i)} m, geometry {fmt(g)} m ({100 * (i / g - 1):+.0f} %: "
                      + ("within 20 %" if ok20 else ("better than the geometry by more than 20 %" if i < g else "**worse by more than 20 %**"))
                      + f"), {100 * i / b:.0f} % of GNSS and baro (" + ("at most half: yes" if i <= 0.5 * b else "**over half**") + ")")
+    if S["geometry_model"] and draws:
+        lines.append("\n### Against the detector's error model\n")
+        lines.append("The geometry video with the error model fitted to the first image run's detections "
+                     "(`detector_error_model.yaml`: by range, in the air and on the ground, per threshold line and "
+                     "axis, correlated in time and between the two corners of a line), the image runs' filter "
+                     "settings (corner bias states of 0.07 px). Drawn afresh in every run, and in "
+                     f"{len(draws)} campaigns each of which shares one draw among its {img['runs']} runs, as the "
+                     "image runs share their frames (the like-for-like reference: its spread is how much one image "
+                     "campaign's figure can move by the detector's errors alone).\n")
+        lines.append("| window | parameter | images | model, afresh per run | images / it | model, one draw per campaign: median (min - max) | images / median | draws below the images |")
+        lines.append("|---|---|---|---|---|---|---|---|")
+        model_checks = []
+        for win in ("last_60s", "rollout", "video"):
+            for key in ("cross_track_m", "alt_m", "along_track_m", "hvel_mps", "vvel_mps", "heading_deg"):
+                i, g = p95("images", win, key), p95("geometry_model", win, key)
+                v = sorted(d["windows"][win]["p95"][key] for d in draws if win in d["windows"])
+                med = (v[(len(v) - 1) // 2] + v[len(v) // 2]) / 2
+                lines.append(f"| {win} | {key} | {fmt(i)} | {fmt(g)} | {i / g:.2f} | {fmt(med)} ({fmt(v[0])} - {fmt(v[-1])}) | "
+                             f"{i / med:.2f} | {sum(x < i for x in v)} of {len(v)} |")
+                if win in ("last_60s", "rollout") and key in ("cross_track_m", "alt_m"):
+                    model_checks.append((win, key, i, med, v))
+        lines.append("\nRequired: within 20 % of the reference (here the median of the one-draw campaigns):\n")
+        for win, key, i, med, v in model_checks:
+            r = i / med - 1
+            lines.append(f"- {win} {key}: images {fmt(i)} m, model {fmt(med)} m ({100 * r:+.0f} %: "
+                         + ("within 20 %" if abs(r) <= 0.2 else ("better than the model by more than 20 %" if r < 0 else "**worse by more than 20 %**"))
+                         + f"; {sum(x < i for x in v)} of {len(v)} draws below the images)")
     band = 1.96 * (18.0 / img["runs"]) ** 0.5
-    for n in ("images", "geometry", "gnss_baro"):
+    for n in ("images", "geometry", "geometry_model", "gnss_baro"):
+        if not S[n]:
+            continue
         nees = S[n]["consistency"]["nees_mean"]
         lines.append(f"- mean NEES, {n}: {fmt(nees)} (95 % band of one epoch's mean over {S[n]['runs']} runs: "
                      f"[{9 - band:.2f}, {9 + band:.2f}])")
