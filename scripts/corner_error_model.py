@@ -6,9 +6,11 @@ docs/formats.md) to the detections of an image run.
 
 VIDEO_CSV is the video.csv of `hybridnav run|montecarlo --video images` (its
 detections against the renderer's truth). In the air and on the ground (after
-touchdown: the roll-out's grazing view is another regime), per threshold line (near, far) and
-image axis (u, v): the error's RMS and the detector's reported sigma per range
-bin; the left-right correlation within a frame; and the autocorrelation of each
+touchdown: the roll-out's grazing view is another regime), per threshold line
+(near, far) and axis of the corner's edge frame (along the runway edge in the
+image, taken as the reported ellipse's major axis, and across it): the
+detector's reported sigma and its error relative to it per range bin; the
+left-right correlation within a frame; and the autocorrelation of each
 corner's normalised error over 0.1 to 10 s, fitted by two first-order
 Gauss-Markov components and a white rest. Standard library only.
 """
@@ -20,7 +22,7 @@ import os
 import sys
 
 LINES = ("near", "far")
-AXES = ("u", "v")
+AXES = ("along", "across")  # the corner's runway edge in the image
 LAGS = (1, 2, 3, 5, 7, 10, 15, 20, 30, 50, 70, 100)  # frames
 
 
@@ -96,9 +98,19 @@ def main():
             continue
         line = 0 if r["corner"].startswith("near") else 1
         side = 0 if r["corner"].endswith("left") else 1
+        eu, ev = float(r["det_u_px"]) - float(r["truth_u_px"]), float(r["det_v_px"]) - float(r["truth_v_px"])
+        uu, uv, vv = float(r["det_cov_uu_px2"]), float(r["det_cov_uv_px2"]), float(r["det_cov_vv_px2"])
+        # The edge frame of fusion::edgeFrame: the reported ellipse's major axis
+        # (within 1 to 3 degrees of the projected runway edge), oriented to +u.
+        angle = 0.5 * math.atan2(2.0 * uv, uu - vv)
+        a = (math.cos(angle), math.sin(angle))
+        if a[0] < 0 or (a[0] == 0 and a[1] < 0):
+            a = (-a[0], -a[1])
+        b = (-a[1], a[0])
+        var_a = a[0] * a[0] * uu + 2 * a[0] * a[1] * uv + a[1] * a[1] * vv
+        var_b = b[0] * b[0] * uu + 2 * b[0] * b[1] * uv + b[1] * b[1] * vv
         samples.append((line, side, int(r["frame"]), float(r["t_s"]), bin_of(float(r["range_m"])),
-                        float(r["det_u_px"]) - float(r["truth_u_px"]), float(r["det_v_px"]) - float(r["truth_v_px"]),
-                        float(r["det_cov_uu_px2"]), float(r["det_cov_vv_px2"])))
+                        eu * a[0] + ev * a[1], eu * b[0] + ev * b[1], var_a, var_b))
     if len(samples) < 100:
         fail(f"{args.video_csv}: {len(samples)} detections with a truth; accepted at least 100")
     frames = sorted({s[2]: s[3] for s in samples}.items())

@@ -12,7 +12,7 @@ namespace {
 
 const char* const kPhaseNames[2] = {"air", "ground"};
 const char* const kLineNames[2] = {"near", "far"};
-const char* const kAxisNames[2] = {"u", "v"};
+const char* const kAxisNames[2] = {"along", "across"};
 
 }  // namespace
 
@@ -22,11 +22,19 @@ std::size_t CornerErrorModel::bin(double range_m) const {
   return i;
 }
 
-Eigen::Matrix2d CornerErrorModel::reported(bool on_ground, int line, double range_m) const {
+std::array<Eigen::Vector2d, 2> edgeFrame(const Eigen::Vector2d& edge_px) {
+  Eigen::Vector2d a = edge_px.normalized();
+  if (a.x() < 0.0 || (a.x() == 0.0 && a.y() < 0.0)) a = -a;
+  return {a, Eigen::Vector2d(-a.y(), a.x())};
+}
+
+Eigen::Matrix2d CornerErrorModel::reported(bool on_ground, int line, double range_m,
+                                           const Eigen::Vector2d& along) const {
   const auto& axes = phases[on_ground ? 1 : 0][static_cast<std::size_t>(line)];
   const std::size_t b = bin(range_m);
-  const double su = axes[0].reported_px[b], sv = axes[1].reported_px[b];
-  return Eigen::Vector2d(su * su, sv * sv).asDiagonal();
+  const auto [along_axis, across_axis] = edgeFrame(along);
+  const double sa = axes[0].reported_px[b], sc = axes[1].reported_px[b];
+  return sa * sa * along_axis * along_axis.transpose() + sc * sc * across_axis * across_axis.transpose();
 }
 
 void CornerErrorModel::validate() const {
@@ -109,7 +117,8 @@ void CornerErrorProcess::advance(double t_s) {
     }
 }
 
-Eigen::Vector2d CornerErrorProcess::error(bool on_ground, int line, int side, double range_m) const {
+Eigen::Vector2d CornerErrorProcess::error(bool on_ground, int line, int side, double range_m,
+                                          const Eigen::Vector2d& along) const {
   if (!t_s_) throw std::logic_error("CornerErrorProcess::error before advance");
   const std::size_t p = on_ground ? 1 : 0;
   const auto l = static_cast<std::size_t>(line);
@@ -122,8 +131,8 @@ Eigen::Vector2d CornerErrorProcess::error(bool on_ground, int line, int side, do
     e[static_cast<Eigen::Index>(a)] = axis.sigma_px[b] * (std::sqrt(0.5 * (1.0 + rho)) * z_[p][l][a][0] +
                                                           sign * std::sqrt(0.5 * (1.0 - rho)) * z_[p][l][a][1]);
   }
-  return e;
+  const auto [along_axis, across_axis] = edgeFrame(along);
+  return e[0] * along_axis + e[1] * across_axis;
 }
-
 
 }  // namespace hybridnav::fusion

@@ -219,6 +219,15 @@ VideoGeometrySource::VideoGeometrySource(const Scenario& scenario, const TruthHi
       keep_(keep_log) {
   spec_.validate();
   if (spec_.corner_errors && errors_on_) corner_errors_.emplace(*spec_.corner_errors, spec_.corner_errors_seed.value_or(scenario.seed));
+  if (spec_.corner_errors) {
+    // Each corner's runway edge runs to the corner of the same side at the other end.
+    std::map<std::string, Eigen::Vector3d> corners;
+    for (const PointE& c : runwayCorners_e(spec_.runway)) corners[c.name] = c.position_e;
+    for (const char* side : {"left", "right"}) {
+      edge_ends_[std::string("near_") + side] = corners.at(std::string("far_") + side);
+      edge_ends_[std::string("far_") + side] = corners.at(std::string("near_") + side);
+    }
+  }
   if (keep_) log_ = videoLogHeader();
 }
 
@@ -263,11 +272,16 @@ MeasurementBatch VideoGeometrySource::measure(const FilterPrior& prior) {
     Eigen::Matrix2d cov = Eigen::Matrix2d::Identity() * sigma * sigma;
     const auto line_side = spec_.corner_errors ? cornerLineSide(landmark.name) : std::nullopt;
     if (line_side) {
-      // A detector's error model: its error, and the covariance it would report.
+      // A detector's error model, in the corner's edge frame: the direction
+      // in the image of the runway edge through it, from a point 1 m along it.
+      const Eigen::Vector3d other_e = edge_ends_.at(landmark.name) + survey_C_n2e_ * errors_.survey_offset_n_m;
+      const Eigen::Vector3d step_e = true_e + (other_e - true_e).normalized();
+      const Eigen::Vector3d q_c = R_bore * landmarkInCamera(truth, spec_.camera.mount, step_e);
+      const Eigen::Vector2d along = k.projectPinhole(q_c) - k.projectPinhole(p_c);
       const double range_m = p_c.norm();
       uv = truth_uv;
-      if (corner_errors_) uv += corner_errors_->error(s.on_ground, (*line_side)[0], (*line_side)[1], range_m);
-      cov = spec_.corner_errors->reported(s.on_ground, (*line_side)[0], range_m);
+      if (corner_errors_) uv += corner_errors_->error(s.on_ground, (*line_side)[0], (*line_side)[1], range_m, along);
+      cov = spec_.corner_errors->reported(s.on_ground, (*line_side)[0], range_m, along);
     }
     VideoLogRow p;
     p.frame = frame;

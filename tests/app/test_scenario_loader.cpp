@@ -106,7 +106,7 @@ TEST_CASE("aerodrome landmarks load with ellipsoidal heights", "[app][scenario]"
 TEST_CASE("a corner error model loads into the geometry video; bad ones are named", "[app][scenario][video]") {
   const std::string axis = "{sigma_px: [0.1, 0.8], reported_px: [0.2, 1.5], pair_correlation: [0.5, -0.9], "
                            "components: [{fraction: 0.5, tau_s: 3}]}";
-  const std::string line = "{u: " + axis + ", v: " + axis + "}";
+  const std::string line = "{along: " + axis + ", across: " + axis + "}";
   const std::string air_only = "range_edges_m: [2000]\nair: {near: " + line + ", far: " + line + "}\n";
   const std::string path = tempFile("corner_model.yaml", air_only);
   const auto loaded = app::loadScenario(kApproach, {"video.noise_model=" + path, "video.noise_model_seed=3"});
@@ -145,7 +145,7 @@ TEST_CASE("a corner error model loads into the geometry video; bad ones are name
     REQUIRE_THROWS_WITH(app::loadScenario(kApproach, {"video.noise_model=" + bad}),
                         Catch::Contains(bad) && Catch::Contains(expected));
   };
-  rejects("range_edges_m: [2000]\nair: {near: " + line + "}\n", "air.far.u.sigma_px");
+  rejects("range_edges_m: [2000]\nair: {near: " + line + "}\n", "air.far.along.sigma_px");
   std::string short_list = air_only;
   short_list.replace(short_list.find("[0.1, 0.8]"), 10, "[0.1]");
   rejects(short_list, "one per range bin");

@@ -1,5 +1,6 @@
 // The corner error model of the geometry video against its own statistics:
-// each corner's variance per range bin and phase, the left-right correlation,
+// each corner's variance per range bin and phase, along and across its edge
+// in the image, the left-right correlation,
 // the autocorrelation of its Gauss-Markov components over even and uneven
 // steps, and its validation of malformed models.
 #include <catch2/catch.hpp>
@@ -12,6 +13,8 @@ using namespace hybridnav::fusion;
 
 namespace {
 
+const Eigen::Vector2d kU = Eigen::Vector2d::UnitX();  // an edge along +u: along = u, across = v
+
 CornerErrorAxis axis(std::vector<double> sigma, std::vector<double> rho, std::vector<CornerErrorAxis::Component> c) {
   CornerErrorAxis a;
   a.sigma_px = std::move(sigma);
@@ -21,8 +24,8 @@ CornerErrorAxis axis(std::vector<double> sigma, std::vector<double> rho, std::ve
   return a;
 }
 
-/// Two range bins (edge 2 km). Far line on the ground: u mostly width error,
-/// half of it slow (2 s); v white, alike on both sides.
+/// Two range bins (edge 2 km). Far line on the ground: along the edge mostly
+/// opposite on the two sides, half of it slow (2 s); across it white, alike.
 CornerErrorModel testModel() {
   CornerErrorModel m;
   m.range_edges_m = {2000.0};
@@ -53,12 +56,12 @@ TEST_CASE("corner errors: variance by bin and phase, left-right correlation", "[
   Moments far_u_3km, far_v_3km, far_u_1km, air_far_u;
   for (int k = 0; k < 200000; ++k) {
     p.advance(0.1 * k);
-    const auto l3 = p.error(true, 1, 0, 3000.0), r3 = p.error(true, 1, 1, 3000.0);
-    const auto l1 = p.error(true, 1, 0, 1000.0), r1 = p.error(true, 1, 1, 1000.0);
+    const auto l3 = p.error(true, 1, 0, 3000.0, kU), r3 = p.error(true, 1, 1, 3000.0, kU);
+    const auto l1 = p.error(true, 1, 0, 1000.0, kU), r1 = p.error(true, 1, 1, 1000.0, kU);
     far_u_3km.add(l3.x(), r3.x());
     far_v_3km.add(l3.y(), r3.y());
     far_u_1km.add(l1.x(), r1.x());
-    air_far_u.add(p.error(false, 1, 0, 3000.0).x(), 0.0);
+    air_far_u.add(p.error(false, 1, 0, 3000.0, kU).x(), 0.0);
   }
   // The slow part leaves about 200000 / 40 independent samples: 2 % on a variance, 0.03 on a correlation.
   CHECK(std::sqrt(far_u_3km.varX()) == Approx(2.0).epsilon(0.03));
@@ -68,7 +71,7 @@ TEST_CASE("corner errors: variance by bin and phase, left-right correlation", "[
   CHECK(std::sqrt(far_v_3km.varX()) == Approx(0.1).epsilon(0.01));
   CHECK(far_v_3km.correlation() == Approx(0.9).margin(0.01));
   CHECK(std::sqrt(air_far_u.varX()) == Approx(0.2).epsilon(0.01));  // the air's own figures
-  CHECK(testModel().reported(true, 1, 3000.0)(0, 0) == Approx(0.09));
+  CHECK(testModel().reported(true, 1, 3000.0, kU)(0, 0) == Approx(0.09));
 }
 
 TEST_CASE("corner errors: autocorrelation of the Gauss-Markov part, even and uneven steps", "[video][noise]") {
@@ -78,7 +81,7 @@ TEST_CASE("corner errors: autocorrelation of the Gauss-Markov part, even and une
     Moments lag_u, lag_v;
     double t = 0.0;
     p.advance(t);
-    Eigen::Vector2d last = p.error(true, 1, 0, 3000.0);
+    Eigen::Vector2d last = p.error(true, 1, 0, 3000.0, kU);
     for (int k = 0; k < 100000; ++k) {
       // 1 s between the samples, in one step or in ten uneven ones (the process runs on unseen).
       if (uneven) {
@@ -86,7 +89,7 @@ TEST_CASE("corner errors: autocorrelation of the Gauss-Markov part, even and une
       } else {
         p.advance(t += 1.0);
       }
-      const Eigen::Vector2d e = p.error(true, 1, 0, 3000.0);
+      const Eigen::Vector2d e = p.error(true, 1, 0, 3000.0, kU);
       lag_u.add(last.x(), e.x());
       lag_v.add(last.y(), e.y());
       last = e;
@@ -96,13 +99,38 @@ TEST_CASE("corner errors: autocorrelation of the Gauss-Markov part, even and une
   }
 }
 
+TEST_CASE("corner errors: along and across the corner's edge in the image", "[video][noise]") {
+  // An edge 30 degrees below +u (v down), given either way round.
+  const Eigen::Vector2d edge(std::cos(0.5236), -std::sin(0.5236));
+  const auto frame = edgeFrame(-edge);
+  CHECK(frame[0].isApprox(edge));
+  CHECK(frame[1].isApprox(Eigen::Vector2d(std::sin(0.5236), std::cos(0.5236))));
+  CornerErrorModel m = testModel();
+  m.phases[1][1][0].reported_px = {0.3, 1.2};
+  m.phases[1][1][1].reported_px = {0.3, 0.05};
+  const Eigen::Matrix2d R = m.reported(true, 1, 3000.0, edge);
+  CHECK(edge.dot(R * edge) == Approx(1.44));
+  CHECK(frame[1].dot(R * frame[1]) == Approx(0.0025));
+  CHECK(edge.dot(R * frame[1]) == Approx(0.0).margin(1e-12));
+  CornerErrorProcess p(m, 3);
+  Moments along, across;
+  for (int k = 0; k < 100000; ++k) {
+    p.advance(0.5 * k);
+    const Eigen::Vector2d e = p.error(true, 1, 0, 3000.0, -edge);
+    along.add(e.dot(edge), 0.0);
+    across.add(e.dot(frame[1]), 0.0);
+  }
+  CHECK(std::sqrt(along.varX()) == Approx(2.0).epsilon(0.03));
+  CHECK(std::sqrt(across.varX()) == Approx(0.1).epsilon(0.02));
+}
+
 TEST_CASE("corner errors: the same seed draws the same errors; time may not go back", "[video][noise]") {
   CornerErrorProcess a(testModel(), 5), b(testModel(), 5), c(testModel(), 6);
   a.advance(1.0);
   b.advance(1.0);
   c.advance(1.0);
-  CHECK(a.error(true, 1, 1, 3000.0) == b.error(true, 1, 1, 3000.0));
-  CHECK(a.error(true, 1, 1, 3000.0) != c.error(true, 1, 1, 3000.0));
+  CHECK(a.error(true, 1, 1, 3000.0, kU) == b.error(true, 1, 1, 3000.0, kU));
+  CHECK(a.error(true, 1, 1, 3000.0, kU) != c.error(true, 1, 1, 3000.0, kU));
   CHECK_THROWS_AS(a.advance(0.5), std::invalid_argument);
   CHECK(cornerLineSide("far_right") == std::array<int, 2>{1, 1});
   CHECK_FALSE(cornerLineSide("tower"));
@@ -119,10 +147,10 @@ TEST_CASE("corner errors: a malformed model names its field", "[video][noise]") 
       CHECK_THAT(e.what(), Catch::Contains(field));
     }
   };
-  fails([](CornerErrorModel& m) { m.phases[0][1][0].sigma_px.push_back(1.0); }, "air.far.u.sigma_px");
-  fails([](CornerErrorModel& m) { m.phases[1][0][1].reported_px[0] = 0.0; }, "ground.near.v.reported_px.0");
-  fails([](CornerErrorModel& m) { m.phases[0][0][0].pair_correlation[1] = 1.5; }, "air.near.u.pair_correlation.1");
+  fails([](CornerErrorModel& m) { m.phases[0][1][0].sigma_px.push_back(1.0); }, "air.far.along.sigma_px");
+  fails([](CornerErrorModel& m) { m.phases[1][0][1].reported_px[0] = 0.0; }, "ground.near.across.reported_px.0");
+  fails([](CornerErrorModel& m) { m.phases[0][0][0].pair_correlation[1] = 1.5; }, "air.near.along.pair_correlation.1");
   fails([](CornerErrorModel& m) { m.phases[1][1][0].components.push_back({0.6, 1.0}); }, "sum of fractions");
-  fails([](CornerErrorModel& m) { m.phases[0][1][1].sigma_px[0] = std::nan(""); }, "air.far.v.sigma_px.0");
+  fails([](CornerErrorModel& m) { m.phases[0][1][1].sigma_px[0] = std::nan(""); }, "air.far.across.sigma_px.0");
   fails([](CornerErrorModel& m) { m.range_edges_m = {2000.0, 1000.0}; }, "ascending");
 }

@@ -162,7 +162,7 @@ fusion::CornerErrorModel loadCornerErrorModel(const std::string& path) {
   const std::size_t edges = c.sequenceSize("range_edges_m");
   model.range_edges_m = c.numbers("range_edges_m", edges, {});
   const char* const lines[2] = {"near", "far"};
-  const char* const axes[2] = {"u", "v"};
+  const char* const axes[2] = {"along", "across"};  // the corner's runway edge
   // The ground phase is optional: without it the roll-out uses the air's figures.
   const char* const phases[2] = {"air", c.has("ground") ? "ground" : "air"};
   for (std::size_t p = 0; p < 2; ++p)

@@ -6,30 +6,32 @@
 /// and the far threshold line), drawn afresh in every run.
 ///
 /// A detector's error is neither white nor the same at every range. Measured
-/// on rendered approaches (docs/end_to_end.md), the far corners' horizontal
-/// error between 1 and 4 km is several times the rest; the error of one
-/// corner on consecutive frames is correlated over seconds (the scene's
-/// sub-pixel phase changes slowly); and the two corners of one line share
-/// their errors: opposite in u (the line's apparent width), alike in v (the
-/// line's height). The thesis simulates its video with white noise of one
-/// figure (thesis 4.1.8.4, 6.2.1.4); with that, a geometry run cannot predict
-/// an image run. This model keeps the white noise's single mechanism (one
-/// error per corner and frame) and adds the measured structure:
+/// on rendered approaches (docs/end_to_end.md): the detector finds a corner
+/// where a runway edge crosses a threshold line, so its error and its
+/// reported covariance are an ellipse along the edge (the major axis within
+/// 1 to 3 degrees of the projected edge, axis ratios 1.7 at 10 km to 9 in the
+/// roll-out, where the far corner is placed to 0.02 px across the edge and
+/// 1 px along it); the error grows along the edge where the view grazes the
+/// runway; it is correlated over seconds (the scene's sub-pixel phase
+/// changes slowly) and between the two corners of one line. The thesis
+/// simulates its video with white noise of one figure (thesis 4.1.8.4,
+/// 6.2.1.4); with that, a geometry run cannot predict an image run. This
+/// model keeps the white noise's single mechanism (one error per corner and
+/// frame) and adds the measured structure, in each corner's edge frame
+/// (axis 0 along the projected runway edge, oriented to +u; axis 1 across
+/// it, the along axis turned +90 degrees):
 ///
 ///   e_left  = s(r) (sqrt((1 + rho) / 2) z_common + sqrt((1 - rho) / 2) z_diff)
 ///   e_right = s(r) (sqrt((1 + rho) / 2) z_common - sqrt((1 - rho) / 2) z_diff)
 ///
 /// per line and axis, where s(r) is the error's standard deviation in the
-/// range bin of the corner, rho(r) the left-right correlation there (both
-/// change with range: measured, the far line's horizontal error at 1-2 km is
-/// nearly all width, rho -0.9, and at 2-4 km -0.4), and z_common,
-/// z_diff independent unit-variance processes, each the sum of first-order
-/// Gauss-Markov components (variance `fraction`, correlation time `tau_s`)
-/// and a white rest. Then each corner's error has variance s(r)^2, the pair
-/// correlation rho, and the autocorrelation sum_j fraction_j exp(-dt / tau_j).
-/// The filter is given `reported_px`, what the detector reported in the same
-/// bin, as its measurement sigma: the reference then weights the video as
-/// the image run's filter does.
+/// range bin of the corner, rho(r) the left-right correlation there, and
+/// z_common, z_diff independent unit-variance processes, each the sum of
+/// first-order Gauss-Markov components (variance `fraction`, correlation
+/// time `tau_s`) and a white rest. Then each corner's error has variance
+/// s(r)^2, the pair correlation rho(r), and the autocorrelation
+/// sum_j fraction_j exp(-dt / tau_j). The filter is given `reported_px`,
+/// what the detector reported in the same bin, along and across the edge.
 #include <Eigen/Core>
 #include <array>
 #include <cstdint>
@@ -65,14 +67,15 @@ struct CornerErrorModel {
   /// [phase][line][axis]: phase 0 in the air, 1 on the ground (the roll-out:
   /// from a camera 3 to 5 m high the runway is seen at grazing angles, and
   /// the far line's errors are not those of the same range in the air);
-  /// line 0 the near (landing) threshold, 1 the far end; axis 0 u (right),
-  /// 1 v (down).
+  /// line 0 the near (landing) threshold, 1 the far end; axis 0 along the
+  /// corner's runway edge, 1 across it.
   std::array<std::array<std::array<CornerErrorAxis, 2>, 2>, 2> phases;
   std::size_t bins() const { return range_edges_m.size() + 1; }
   std::size_t bin(double range_m) const;
-  /// The covariance the filter is given for a corner of `line` at range_m
-  /// (diagonal, the reported sigmas squared, px^2).
-  Eigen::Matrix2d reported(bool on_ground, int line, double range_m) const;
+  /// The covariance the filter is given for a corner of `line` at range_m,
+  /// px^2, in pixels: the reported sigmas along and across `along`, the unit
+  /// direction of the corner's runway edge in the image.
+  Eigen::Matrix2d reported(bool on_ground, int line, double range_m, const Eigen::Vector2d& along) const;
   /// Throws std::invalid_argument naming the field and what is accepted.
   void validate() const;
 };
@@ -80,6 +83,10 @@ struct CornerErrorModel {
 /// The line (0 near, 1 far) and side (0 left, 1 right) of a threshold corner
 /// named as runwayCorners_e names them; nothing for another landmark.
 std::optional<std::array<int, 2>> cornerLineSide(const std::string& name);
+
+/// The model's edge frame at a corner: the unit direction `edge_px` (any
+/// sign) oriented to +u (+v when vertical), and the across axis (+90 deg).
+std::array<Eigen::Vector2d, 2> edgeFrame(const Eigen::Vector2d& edge_px);
 
 /// Draws a CornerErrorModel's errors for the four threshold corners, frame
 /// after frame, from its own seeded stream. The processes run on while the
@@ -89,8 +96,9 @@ class CornerErrorProcess {
   CornerErrorProcess(CornerErrorModel model, std::uint64_t seed);
   /// Moves every process to time t_s (>= the last time) and draws the frame's white parts.
   void advance(double t_s);
-  /// The pixel error (u, v) of the corner on `line`, `side` at range_m, this frame.
-  Eigen::Vector2d error(bool on_ground, int line, int side, double range_m) const;
+  /// The pixel error (u, v) of the corner on `line`, `side` at range_m, this
+  /// frame, for `along` the unit direction of its runway edge in the image.
+  Eigen::Vector2d error(bool on_ground, int line, int side, double range_m, const Eigen::Vector2d& along) const;
   const CornerErrorModel& model() const { return model_; }
 
  private:

@@ -95,6 +95,7 @@ class VideoGeometrySource : public MeasurementSource {
   VideoRunErrors errors_;
   RandomStream noise_;
   std::optional<CornerErrorProcess> corner_errors_;  // spec_.corner_errors, with the errors on
+  std::map<std::string, Eigen::Vector3d> edge_ends_;  // a corner's edge's other end (ECEF), with corner_errors
   bool errors_on_;
   bool blocks_added_ = false;
   bool keep_;
