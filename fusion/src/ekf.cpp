@@ -75,6 +75,7 @@ void GateConfig::validate() const {
 void FilterConfig::validate() const {
   noise.validate();
   gate.validate();
+  requireRange("filter.iterations", iterations, 1, 20, "");
 }
 
 double regularizedGammaP(double a, double x) {
@@ -210,6 +211,51 @@ UpdateResult ekfUpdate(Eigen::VectorXd& x, Eigen::MatrixXd& P, const Linearizati
   return result;
 }
 
+namespace {
+
+/// H (compact) times the full-state vector d.
+Eigen::VectorXd compactTimes(const Linearization& lin, const Eigen::VectorXd& d) {
+  Eigen::VectorXd out = Eigen::VectorXd::Zero(lin.residual.size());
+  for (std::size_t c = 0; c < lin.columns.size(); ++c)
+    out += lin.H.col(static_cast<Eigen::Index>(c)) * d[lin.columns[c]];
+  return out;
+}
+
+}  // namespace
+
+UpdateResult ekfIteratedUpdate(Eigen::VectorXd& x, Eigen::MatrixXd& P,
+                               const std::function<Linearization(const Eigen::VectorXd&)>& linearize,
+                               const GateConfig& gate, int iterations) {
+  const Eigen::VectorXd x0 = x;
+  const Eigen::MatrixXd P0 = P;
+  Linearization last = linearize(x0);
+  Eigen::VectorXd x_last = x0;
+  const UpdateResult result = ekfUpdate(x, P, last, gate);
+  if (!result.accepted()) return result;
+  GateConfig no_gate = gate;
+  no_gate.enabled = false;
+  for (int i = 1; i < iterations; ++i) {
+    Linearization lin = linearize(x);
+    if (!validLinearization(lin, x.size()) || lin.residual.size() != last.residual.size()) break;
+    // Stop once the model at x is what the last linearisation predicted, to
+    // 1 % of the measurement's sigma: near-linear measurements (pseudoranges)
+    // then cost one evaluation more, not another update.
+    const Eigen::VectorXd mismatch = lin.residual - (last.residual - compactTimes(last, x - x_last));
+    const Eigen::LLT<Eigen::MatrixXd> R_llt(lin.R);
+    if (R_llt.info() != Eigen::Success || R_llt.matrixL().solve(mismatch).norm() < 1e-2) break;
+    last = lin;
+    x_last = x;
+    // The residual about the prior: z - h(x0) ~ r_i + H_i (x_i - x0).
+    lin.residual += compactTimes(lin, x - x0);
+    Eigen::VectorXd x_next = x0;
+    Eigen::MatrixXd P_next = P0;
+    if (!ekfUpdate(x_next, P_next, lin, no_gate).accepted()) break;
+    x = std::move(x_next);
+    P = std::move(P_next);
+  }
+  return result;
+}
+
 void SensorStatistics::add(const UpdateResult& result) {
   switch (result.status) {
     case UpdateStatus::Accepted:
@@ -338,6 +384,14 @@ UpdateResult Filter::update(const std::string& sensor, double t_s, const Lineari
                             const std::optional<GateConfig>& gate) {
   if (late(t_s)) return refuseLate(sensor);
   const UpdateResult r = ekfUpdate(x_, P_, lin, gate.value_or(config_.gate));
+  statistics_[sensor].add(r);
+  return r;
+}
+
+UpdateResult Filter::updateIterated(const std::string& sensor,
+                                    const std::function<Linearization(const Eigen::VectorXd&)>& linearize,
+                                    const std::optional<GateConfig>& gate) {
+  const UpdateResult r = ekfIteratedUpdate(x_, P_, linearize, gate.value_or(config_.gate), config_.iterations);
   statistics_[sensor].add(r);
   return r;
 }

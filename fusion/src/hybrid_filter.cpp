@@ -60,6 +60,7 @@ Eigen::MatrixXd initialCovariance(const Scenario& s, const InsState& nav) {
 FilterSetup filterSetup(const Scenario& scenario, const InsState& initial, bool baro_loop) {
   FilterSetup setup;
   setup.config.noise = processNoise(scenario, baro_loop);
+  setup.config.iterations = scenario.filter_iterations;
   setup.P0 = initialCovariance(scenario, initial);
   setup.closed_loop = scenario.filter_closed_loop;
   if (baro_loop) setup.baro_loop = scenario.baro_loop;

@@ -2,6 +2,9 @@
 // (README "Measured"): perfect-sensor accuracy, the Schuler period, and the
 // free-inertial drift of the IMU classes.
 #include <algorithm>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
 #include <catch2/catch.hpp>
 #include <cmath>
 #include <vector>
@@ -153,4 +156,39 @@ TEST_CASE("open loop (the thesis' architecture) runs and keeps the position requ
   CHECK(all.p95.at("north_m") < 130.0);
   CHECK(all.p95.at("east_m") < 130.0);
   CHECK(all.p95.at("alt_m") < 45.0);
+}
+
+TEST_CASE("a close-in first video fix: the iterated update keeps roll-out velocity, one linearisation does not",
+          "[long][acceptance][video]") {
+  // CAT II: the runway comes out of the fog 70 m before the threshold, for two
+  // frames of the near corners, each placed to 0.04 px across its edge and
+  // 0.17 px along it (the detector's ellipses close in), from a position known
+  // to about 2 m. Linearised once, the angles' curvature over those 2 m (0.6 px)
+  // is 15 sigma of the measurement.
+  const std::string axis_along = "{sigma_px: [0.17], reported_px: [0.17], pair_correlation: [0]}";
+  const std::string axis_across = "{sigma_px: [0.04], reported_px: [0.04], pair_correlation: [0]}";
+  const std::string line = "{along: " + axis_along + ", across: " + axis_across + "}";
+  const std::string model_path = (std::filesystem::temp_directory_path() / "hybridnav_close_in_model.yaml").string();
+  std::ofstream(model_path) << "range_edges_m: []\nair: {near: " << line << ", far: " << line << "}\n";
+  auto rolloutVelocity95 = [&](bool video, int iterations) {
+    std::vector<std::string> sets = {"filter.iterations=" + std::to_string(iterations)};
+    if (video) sets.insert(sets.end(), {"video.max_range_m=75", "video.noise_model=" + model_path, "video.bias_sigma_px=0.07"});
+    const auto loaded = app::loadScenario(kScenarios + "lfbo_approach.yaml", sets);
+    const fusion::Trajectory trajectory(loaded.scenario.trajectory);
+    fusion::MonteCarloOptions mc;
+    mc.runs = 100;
+    mc.run.sensors.gnss = mc.run.sensors.baro = true;
+    mc.run.sensors.video = video;
+    const auto result = fusion::runMonteCarlo(loaded.scenario, trajectory, mc);
+    for (const auto& w : fusion::standardWindows(trajectory, 0.0, trajectory.duration_s()))
+      if (w.name == "rollout")
+        return fusion::windowStats(w, result.runs, loaded.scenario.trajectory.runway.true_bearing_rad).p95.at("hvel_mps");
+    FAIL("no roll-out window");
+    return 0.0;
+  };
+  const double baseline = rolloutVelocity95(false, 3), ekf = rolloutVelocity95(true, 1), iekf = rolloutVelocity95(true, 3);
+  std::printf("close-in first fix, roll-out 95 %% horizontal velocity: GNSS+baro %.4f, EKF %.4f, iterated %.4f m/s\n",
+              baseline, ekf, iekf);
+  CHECK(ekf > 1.1 * baseline);
+  CHECK(iekf < baseline);
 }

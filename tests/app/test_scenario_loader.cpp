@@ -155,3 +155,9 @@ TEST_CASE("a corner error model loads into the geometry video; bad ones are name
   REQUIRE_THROWS_WITH(app::loadScenario(kApproach, {"video.noise_model_seed=3"}),
                       Catch::Contains("video.noise_model_seed"));
 }
+
+TEST_CASE("filter.iterations: 3 by default, 1 the plain EKF, out of range named", "[app][scenario]") {
+  CHECK(app::loadScenario(kApproach, {}).scenario.filter_iterations == 3);
+  CHECK(app::loadScenario(kApproach, {"filter.iterations=1"}).scenario.filter_iterations == 1);
+  REQUIRE_THROWS_WITH(app::loadScenario(kApproach, {"filter.iterations=0"}), Catch::Contains("filter.iterations"));
+}

@@ -3,6 +3,7 @@
 // end to end. (The models' Jacobians: test_measurement_models.cpp.)
 #include <Eigen/Cholesky>
 #include <catch2/catch.hpp>
+#include <array>
 #include <cmath>
 #include <cstdio>
 #include <limits>
@@ -159,6 +160,69 @@ TEST_CASE("Joseph update equals the textbook Kalman update on a linear toy", "[e
     CHECK((P3.block<2, 2>(1, 1) - P_expected).cwiseAbs().maxCoeff() < 1e-13);
     CHECK(x3[0] == 0.0);
     CHECK(P3(0, 0) == 1.0);
+  }
+}
+
+TEST_CASE("the iterated update reaches the posterior's minimum where one linearisation does not", "[ekf]") {
+  // Two bearings of landmarks 70 m ahead, 22 m either side, placed to 1.3e-5
+  // rad (0.02 px of a 1545 px focal length), from a position known to 2 m:
+  // the video's close-in corners. The measurement error is nil, so the
+  // posterior's minimum is within micrometres of the truth.
+  const Eigen::Vector2d truth(1.5, -1.0);
+  const std::array<Eigen::Vector2d, 2> landmarks = {Eigen::Vector2d(70.0, -22.0), Eigen::Vector2d(70.0, 22.0)};
+  const double sigma = 1.3e-5;
+  auto bearing = [&](const Eigen::Vector2d& p, const Eigen::Vector2d& l) {
+    return std::atan2(l.y() - p.y(), l.x() - p.x());
+  };
+  int evaluations = 0;
+  auto linearize = [&](const Eigen::VectorXd& x) {
+    ++evaluations;
+    Linearization lin;
+    lin.residual.resize(2);
+    lin.H.resize(2, 2);
+    lin.columns = {0, 1};
+    lin.R = Eigen::Matrix2d::Identity() * sigma * sigma;
+    for (int i = 0; i < 2; ++i) {
+      const Eigen::Vector2d d = landmarks[static_cast<std::size_t>(i)] - Eigen::Vector2d(x[0], x[1]);
+      lin.residual[i] = bearing(truth, landmarks[static_cast<std::size_t>(i)]) - bearing(x.head<2>(), landmarks[static_cast<std::size_t>(i)]);
+      lin.H.row(i) << d.y() / d.squaredNorm(), -d.x() / d.squaredNorm();  // d bearing / d position
+    }
+    return lin;
+  };
+  const GateConfig no_gate{false};
+  const Eigen::MatrixXd P0 = Eigen::Matrix2d::Identity() * 4.0;
+  Eigen::VectorXd x_ekf = Eigen::VectorXd::Zero(2), x_iekf = x_ekf;
+  Eigen::MatrixXd P_ekf = P0, P_iekf = P0;
+  REQUIRE(ekfIteratedUpdate(x_ekf, P_ekf, linearize, no_gate, 1).accepted());
+  CHECK(evaluations == 1);
+  evaluations = 0;
+  const UpdateResult r = ekfIteratedUpdate(x_iekf, P_iekf, linearize, no_gate, 5);
+  REQUIRE(r.accepted());
+  const double ekf_error = (x_ekf - truth).norm(), iekf_error = (x_iekf - truth).norm();
+  std::printf("iterated update: EKF %.2e m, iterated %.2e m from the truth, %d evaluations\n", ekf_error, iekf_error,
+              evaluations);
+  CHECK(ekf_error > 0.01);      // the linearisation error of one step: centimetres
+  CHECK(iekf_error < 1e-4);     // Gauss-Newton to the minimum
+  CHECK(evaluations <= 5);
+  CHECK(symmetricPositiveDefinite(P_iekf));
+  // The gate and the NIS are the prior's (as the EKF's).
+  Eigen::VectorXd x_first = Eigen::VectorXd::Zero(2);
+  Eigen::MatrixXd P_first = P0;
+  CHECK(r.nis == Approx(ekfUpdate(x_first, P_first, linearize(Eigen::VectorXd::Zero(2)), no_gate).nis));
+
+  SECTION("a linear measurement stops after one evaluation more, with the EKF's result") {
+    auto linear = [&](const Eigen::VectorXd& x) {
+      ++evaluations;
+      return scalarMeasurement(3.0 - (x[0] + 0.5 * x[1]), 1.0, 0.5, 2.0);
+    };
+    evaluations = 0;
+    Eigen::VectorXd a = Eigen::VectorXd::Zero(2), b = a;
+    Eigen::MatrixXd Pa = P0, Pb = P0;
+    ekfIteratedUpdate(a, Pa, linear, no_gate, 5);
+    CHECK(evaluations == 2);
+    ekfUpdate(b, Pb, linear(b), no_gate);
+    CHECK(a == b);
+    CHECK(Pa == Pb);
   }
 }
 

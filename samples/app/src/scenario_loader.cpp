@@ -419,6 +419,7 @@ LoadedScenario loadFromConfig(Config& c, const std::string& path) {
 
   // Filter.
   s.filter_closed_loop = c.onOff("filter.closed_loop", true);
+  s.filter_iterations = static_cast<int>(c.integer("filter.iterations", s.filter_iterations, 1, 20));
   s.filter_scale_misalignment_angle_rad =
       c.number("filter.scale_misalignment_angle_deg", 57.29577951308232, 0.0, 3600.0, "deg") * geometry::kDegToRad;
 

@@ -25,6 +25,7 @@
 /// random constant, decoupled from every other state in F: they enter the
 /// measurements only. One mechanism serves every sensor.
 #include <Eigen/Core>
+#include <functional>
 #include <cstdint>
 #include <limits>
 #include <map>
@@ -135,8 +136,24 @@ UpdateResult ekfUpdate(Eigen::VectorXd& x, Eigen::MatrixXd& P, const Linearizati
 struct FilterConfig {
   ProcessNoiseConfig noise;
   GateConfig gate;  ///< default gate of sensors that do not set their own
+  /// Linearisations of each measurement update: 1, the extended Kalman
+  /// filter; more, the iterated EKF (Gauss-Newton on the posterior, Bell and
+  /// Cathey 1993), for measurements whose error is small against their
+  /// nonlinearity over the prior (a corner 70 m away placed to 0.02 px).
+  int iterations = 1;
   void validate() const;
 };
+
+/// The iterated update (Bell and Cathey 1993): `linearize(x)` gives the
+/// model's linearisation at the error state x. Gated and counted on the
+/// prior's linearisation, as ekfUpdate; then up to `iterations` - 1 more
+/// Gauss-Newton steps, each x = x0 + K_i (r_i + H_i (x_i - x0)) with K_i from
+/// H_i and the prior P0, until the model at x_i departs from the last
+/// linearisation's prediction by less than 1 % of the measurement sigma; P
+/// from the last K_i and H_i (Joseph form). With iterations 1 it is ekfUpdate.
+UpdateResult ekfIteratedUpdate(Eigen::VectorXd& x, Eigen::MatrixXd& P,
+                               const std::function<Linearization(const Eigen::VectorXd&)>& linearize,
+                               const GateConfig& gate, int iterations);
 
 /// Outcomes and innovation statistics of one sensor's updates.
 struct SensorStatistics {
@@ -208,7 +225,8 @@ class Filter {
   UpdateResult update(const std::string& sensor, double t_s, const Model& model, const InsState& nav,
                       const std::optional<GateConfig>& gate = std::nullopt) {
     if (late(t_s)) return refuseLate(sensor);
-    return update(sensor, t_s, model.linearize(nav, x_, layout_), gate);
+    if (config_.iterations <= 1) return update(sensor, t_s, model.linearize(nav, x_, layout_), gate);
+    return updateIterated(sensor, [&](const Eigen::VectorXd& x) { return model.linearize(nav, x, layout_); }, gate);
   }
 
   /// Closed-loop feedback (the thesis runs open loop, 5.1.2). Call after the
@@ -228,6 +246,9 @@ class Filter {
 
  private:
   UpdateResult refuseLate(const std::string& sensor);
+  UpdateResult updateIterated(const std::string& sensor,
+                              const std::function<Linearization(const Eigen::VectorXd&)>& linearize,
+                              const std::optional<GateConfig>& gate);
 
   FilterConfig config_;
   Eigen::VectorXd x_;

@@ -74,6 +74,9 @@ struct Scenario {
   /// into the INS and the IMU compensation at every GNSS epoch. Open loop
   /// (the thesis, 5.1.2): the INS runs free and only the output is corrected.
   bool filter_closed_loop = true;
+  /// Linearisations per measurement update (FilterConfig::iterations): 1 the
+  /// EKF; 3 by default, for the close-in video corners.
+  int filter_iterations = 3;
   /// Angle Theta_m of the process noise of the unmodelled gyro scale factor
   /// and misalignment (error_dynamics.hpp), rad; 0: left out.
   double filter_scale_misalignment_angle_rad = 1.0;
