@@ -14,6 +14,7 @@
 #include <vtkPolyData.h>
 #include <vtkPolyDataMapper.h>
 #include <vtkProperty.h>
+#include <vtkRect.h>
 #include <vtkRenderer.h>
 #include <vtkSmartPointer.h>
 #include <vtkTexture.h>
@@ -203,6 +204,15 @@ struct SceneRenderer::Impl {
   /// runway far end against a town on the horizon), instead of being drawn
   /// over every ground layer.
   vtkSmartPointer<vtkRenderer> ground_depth_renderer;
+  /// The ground depth pass's own camera, the same view as `camera`, with a
+  /// scissor box around the Objects on screen (objectsScissor): that depth is
+  /// read only by the Objects drawn after it and the pass leaves the colour
+  /// unchanged, so confining it there (its clear too) gives the same frame.
+  /// A second camera because VTK's renderer clears and draws within its
+  /// camera's scissor box (vtkCamera::SetScissorRect) and `camera` is every
+  /// layer's.
+  vtkSmartPointer<vtkCamera> ground_depth_camera;
+  std::vector<Eigen::Vector3d> object_vertices_l;  ///< of every Objects surface
   std::vector<vtkSmartPointer<vtkTexture>> textures;
   vtkNew<vtkUnsignedCharArray> pixels;
   std::vector<float> depth;
@@ -210,6 +220,37 @@ struct SceneRenderer::Impl {
   std::vector<float> range_m;    ///< of the last frame, pinhole image, rows from the top
   std::unique_ptr<DistortionMap> distortion;
   RgbImage ideal_frame;
+
+  /// Window rectangle (GL pixels, from the bottom left) holding every
+  /// fragment of the Objects seen from `position_l` towards `focal_l` with
+  /// `up`, with a 2 px margin, clamped to the frame; the whole frame when a
+  /// vertex is not in front of the near plane (its triangles are then clipped
+  /// and their on-screen extent is not that of their vertices). Each triangle
+  /// lies inside the bounding box of its projected vertices, which are
+  /// computed as vtkCamera builds its view (vtkPerspectiveTransform::SetupCamera).
+  vtkRecti objectsScissor(const Eigen::Vector3d& position_l, const Eigen::Vector3d& focal_l,
+                          const Eigen::Vector3d& up) const {
+    const int w = pinhole.width, h = pinhole.height;
+    const Eigen::Vector3d normal = (position_l - focal_l).normalized();  // eye z, backwards
+    const Eigen::Vector3d side = up.cross(normal).normalized();
+    const Eigen::Vector3d view_up = normal.cross(side);
+    const Eigen::Matrix4d p = glProjection(pinhole, options.near_m, options.far_m);
+    double x_min = std::numeric_limits<double>::infinity(), y_min = x_min;
+    double x_max = -x_min, y_max = -x_min;
+    for (const Eigen::Vector3d& vertex : object_vertices_l) {
+      const Eigen::Vector3d d = vertex - position_l;
+      const Eigen::Vector4d eye(side.dot(d), view_up.dot(d), normal.dot(d), 1.0);
+      if (!(-eye.z() > options.near_m)) return vtkRecti(0, 0, w, h);
+      const Eigen::Vector4d clip = p * eye;
+      const double x = 0.5 * (clip.x() / clip.w() + 1.0) * w, y = 0.5 * (clip.y() / clip.w() + 1.0) * h;
+      x_min = std::min(x_min, x), x_max = std::max(x_max, x);
+      y_min = std::min(y_min, y), y_max = std::max(y_max, y);
+    }
+    auto clamp = [](double v, int size) { return static_cast<int>(std::clamp(v, 0.0, static_cast<double>(size))); };
+    const int left = clamp(std::floor(x_min) - 2.0, w), right = clamp(std::ceil(x_max) + 2.0, w);
+    const int bottom = clamp(std::floor(y_min) - 2.0, h), top = clamp(std::ceil(y_max) + 2.0, h);
+    return vtkRecti(left, bottom, right - left, top - bottom);
+  }
 
   /// Range (m) along each pixel's ray from the depth buffer of the depth pass.
   void renderRange() {
@@ -302,11 +343,15 @@ SceneRenderer::SceneRenderer(const Scene& scene, const geometry::CameraIntrinsic
   });
   for (int layer = 0; layer < kLayerCount; ++layer) {
     if (layer == static_cast<int>(Layer::Objects) && has_objects) {
-      // Same layer, added first: drawn first, clears the depth buffer, writes
-      // the ground's depth without colour.
+      // Same layer, added first: drawn first, clears the depth buffer and
+      // writes the ground's depth without colour, both within the Objects'
+      // box on screen (ground_depth_camera).
+      m.ground_depth_camera = vtkSmartPointer<vtkCamera>::New();
+      m.ground_depth_camera->SetExplicitProjectionTransformMatrix(projection);
+      m.ground_depth_camera->UseExplicitProjectionTransformMatrixOn();
       m.ground_depth_renderer = vtkSmartPointer<vtkRenderer>::New();
       m.ground_depth_renderer->SetLayer(layer);
-      m.ground_depth_renderer->SetActiveCamera(m.camera);
+      m.ground_depth_renderer->SetActiveCamera(m.ground_depth_camera);
       m.ground_depth_renderer->InteractiveOff();
       m.ground_depth_renderer->AutomaticLightCreationOff();
       m.window->AddRenderer(m.ground_depth_renderer);
@@ -339,6 +384,8 @@ SceneRenderer::SceneRenderer(const Scene& scene, const geometry::CameraIntrinsic
   for (const auto& surface : scene.surfaces) {
     if (surface.triangles.empty()) continue;
     const vtkSmartPointer<vtkActor> actor = makeActor(surface, m.textures);
+    if (surface.layer == Layer::Objects)
+      m.object_vertices_l.insert(m.object_vertices_l.end(), surface.vertices_l.begin(), surface.vertices_l.end());
     m.renderers[static_cast<std::size_t>(surface.layer)]->AddActor(actor);
     if (m.ground_depth_renderer && surface.layer != Layer::Objects) {
       // Same geometry, untextured, depth only. Its own mapper: a mapper shared
@@ -373,6 +420,7 @@ SceneRenderer::~SceneRenderer() {
     impl_->renderers.clear();
     impl_->depth_renderer = nullptr;
     impl_->ground_depth_renderer = nullptr;
+    impl_->ground_depth_camera = nullptr;
     impl_->window->Finalize();
     impl_->window = nullptr;
   }
@@ -390,9 +438,16 @@ void SceneRenderer::render(const geometry::CameraPose& pose, RgbImage& out, std:
   const Eigen::Vector3d axis = pose.C_c2l.col(2);
   const Eigen::Vector3d up = -pose.C_c2l.col(1);
   const Eigen::Vector3d focal = pose.position_l + axis * 100.0;
-  m.camera->SetPosition(pose.position_l.data());
-  m.camera->SetFocalPoint(focal.data());
-  m.camera->SetViewUp(up.data());
+  for (vtkCamera* camera : {m.camera.Get(), m.ground_depth_camera.Get()}) {
+    if (!camera) continue;
+    camera->SetPosition(pose.position_l.data());
+    camera->SetFocalPoint(focal.data());
+    camera->SetViewUp(up.data());
+  }
+  if (m.ground_depth_camera) {  // the box moves with the camera: set for each frame
+    m.ground_depth_camera->SetScissorRect(m.objectsScissor(pose.position_l, focal, up));
+    m.ground_depth_camera->SetUseScissor(true);
+  }
   if (m.options.conditions.hasFog()) m.renderRange();
   m.window->Render();
   m.binding->check("rendering");
