@@ -184,6 +184,10 @@ Eigen::Matrix4d glProjection(const geometry::CameraIntrinsics& k, double near_m,
   return p;
 }
 
+/// Renderers of the ground depth pass, each confined to one band of rows
+/// holding Objects on screen.
+constexpr int kObjectBands = 4;
+
 struct SceneRenderer::Impl {
   geometry::CameraIntrinsics intrinsics;  ///< as requested (maybe distorted)
   geometry::CameraIntrinsics pinhole;     ///< what GL renders
@@ -203,16 +207,18 @@ struct SceneRenderer::Impl {
   /// hidden where nearer ground is in front of it (the last pixel rows of a
   /// runway far end against a town on the horizon), instead of being drawn
   /// over every ground layer.
-  vtkSmartPointer<vtkRenderer> ground_depth_renderer;
-  /// The ground depth pass's own camera, the same view as `camera`, with a
-  /// scissor box around the Objects on screen (objectsScissor): that depth is
-  /// read only by the Objects drawn after it and the pass leaves the colour
-  /// unchanged, so confining it there (its clear too) gives the same frame.
-  /// A second camera because VTK's renderer clears and draws within its
-  /// camera's scissor box (vtkCamera::SetScissorRect) and `camera` is every
-  /// layer's.
-  vtkSmartPointer<vtkCamera> ground_depth_camera;
-  std::vector<Eigen::Vector3d> object_vertices_l;  ///< of every Objects surface
+  ///
+  /// One renderer per band of rows holding Objects on screen (objectsBands),
+  /// each with its own camera, the same view as `camera`, whose scissor box is
+  /// that band: the depth is read only by the Objects drawn after it and the
+  /// pass leaves the colour unchanged, so confining it there (its clear too)
+  /// gives the same frame. Own cameras because VTK's renderer clears and
+  /// draws within its camera's scissor box (vtkCamera::SetScissorRect) and
+  /// `camera` is every layer's. They share the occluder actors.
+  std::vector<vtkSmartPointer<vtkRenderer>> ground_depth_renderers;
+  std::vector<vtkSmartPointer<vtkCamera>> ground_depth_cameras;
+  std::vector<Eigen::Vector3d> object_vertices_l;         ///< of every Objects surface
+  std::vector<std::array<std::size_t, 3>> object_triangles;  ///< indices in object_vertices_l
   std::vector<vtkSmartPointer<vtkTexture>> textures;
   vtkNew<vtkUnsignedCharArray> pixels;
   std::vector<float> depth;
@@ -221,41 +227,76 @@ struct SceneRenderer::Impl {
   std::unique_ptr<DistortionMap> distortion;
   RgbImage ideal_frame;
 
-  /// Window rectangle (GL pixels, from the bottom left) holding every
-  /// fragment of the Objects seen from `position_l` towards `focal_l` with
-  /// `up`, with a 2 px margin, clamped to the frame; the whole frame when a
-  /// vertex is not in front of the near plane (its triangles are then clipped
-  /// and their on-screen extent is not that of their vertices). Each triangle
-  /// lies inside the bounding box of its projected vertices, which are
-  /// computed as vtkCamera builds its view (vtkPerspectiveTransform::SetupCamera).
-  vtkRecti objectsScissor(const Eigen::Vector3d& position_l, const Eigen::Vector3d& focal_l,
-                          const Eigen::Vector3d& up) const {
+  /// At most `count` window rectangles (GL pixels, from the bottom left),
+  /// disjoint bands of rows, that hold every fragment of the Objects seen
+  /// from `position_l` towards `focal_l` with `up`, each with a 2 px margin
+  /// and clamped to the frame; the whole frame when a vertex is not in front
+  /// of the near plane (its triangles are then clipped and their on-screen
+  /// extent is not that of their vertices). A triangle lies inside the
+  /// bounding box of its projected vertices, computed as vtkCamera builds its
+  /// view (vtkPerspectiveTransform::SetupCamera); the bands are the union of
+  /// those boxes' rows, the nearest merged until `count` remain, each as wide
+  /// as its boxes. Seen on approach, the airport's buildings and the town
+  /// beyond the runway lie in separate bands of a few tens of rows.
+  std::vector<vtkRecti> objectsBands(const Eigen::Vector3d& position_l, const Eigen::Vector3d& focal_l,
+                                     const Eigen::Vector3d& up, std::size_t count) const {
     const int w = pinhole.width, h = pinhole.height;
     const Eigen::Vector3d normal = (position_l - focal_l).normalized();  // eye z, backwards
     const Eigen::Vector3d side = up.cross(normal).normalized();
     const Eigen::Vector3d view_up = normal.cross(side);
     const Eigen::Matrix4d p = glProjection(pinhole, options.near_m, options.far_m);
-    double x_min = std::numeric_limits<double>::infinity(), y_min = x_min;
-    double x_max = -x_min, y_max = -x_min;
-    for (const Eigen::Vector3d& vertex : object_vertices_l) {
-      const Eigen::Vector3d d = vertex - position_l;
+    std::vector<Eigen::Vector2d> at(object_vertices_l.size());  // window position
+    for (std::size_t i = 0; i < object_vertices_l.size(); ++i) {
+      const Eigen::Vector3d d = object_vertices_l[i] - position_l;
       const Eigen::Vector4d eye(side.dot(d), view_up.dot(d), normal.dot(d), 1.0);
-      if (!(-eye.z() > options.near_m)) return vtkRecti(0, 0, w, h);
+      if (!(-eye.z() > options.near_m)) return {vtkRecti(0, 0, w, h)};
       const Eigen::Vector4d clip = p * eye;
-      const double x = 0.5 * (clip.x() / clip.w() + 1.0) * w, y = 0.5 * (clip.y() / clip.w() + 1.0) * h;
-      x_min = std::min(x_min, x), x_max = std::max(x_max, x);
-      y_min = std::min(y_min, y), y_max = std::max(y_max, y);
+      at[i] = {0.5 * (clip.x() / clip.w() + 1.0) * w, 0.5 * (clip.y() / clip.w() + 1.0) * h};
+    }
+    struct Box {
+      double x0, x1, y0, y1;
+    };
+    std::vector<Box> boxes;
+    boxes.reserve(object_triangles.size());
+    for (const auto& t : object_triangles) {
+      const Eigen::Vector2d &a = at[t[0]], &b = at[t[1]], &c = at[t[2]];
+      const Box box{std::min({a.x(), b.x(), c.x()}), std::max({a.x(), b.x(), c.x()}), std::min({a.y(), b.y(), c.y()}),
+                    std::max({a.y(), b.y(), c.y()})};
+      if (box.x1 < 0.0 || box.x0 > w || box.y1 < 0.0 || box.y0 > h) continue;  // off the frame: no fragment
+      boxes.push_back(box);
+    }
+    std::sort(boxes.begin(), boxes.end(), [](const Box& a, const Box& b) { return a.y0 < b.y0; });
+    std::vector<Box> bands;
+    for (const Box& box : boxes) {
+      if (!bands.empty() && box.y0 <= bands.back().y1 + 8.0) {  // overlapping or 8 rows apart: one band
+        Box& band = bands.back();
+        band = {std::min(band.x0, box.x0), std::max(band.x1, box.x1), band.y0, std::max(band.y1, box.y1)};
+      } else {
+        bands.push_back(box);
+      }
+    }
+    while (bands.size() > count) {  // merge the two nearest neighbours
+      std::size_t k = 0;
+      for (std::size_t i = 1; i + 1 < bands.size(); ++i)
+        if (bands[i + 1].y0 - bands[i].y1 < bands[k + 1].y0 - bands[k].y1) k = i;
+      bands[k] = {std::min(bands[k].x0, bands[k + 1].x0), std::max(bands[k].x1, bands[k + 1].x1), bands[k].y0,
+                  std::max(bands[k].y1, bands[k + 1].y1)};
+      bands.erase(bands.begin() + static_cast<std::ptrdiff_t>(k) + 1);
     }
     auto clamp = [](double v, int size) { return static_cast<int>(std::clamp(v, 0.0, static_cast<double>(size))); };
-    const int left = clamp(std::floor(x_min) - 2.0, w), right = clamp(std::ceil(x_max) + 2.0, w);
-    const int bottom = clamp(std::floor(y_min) - 2.0, h), top = clamp(std::ceil(y_max) + 2.0, h);
-    return vtkRecti(left, bottom, right - left, top - bottom);
+    std::vector<vtkRecti> rects;
+    for (const Box& band : bands) {
+      const int left = clamp(std::floor(band.x0) - 2.0, w), right = clamp(std::ceil(band.x1) + 2.0, w);
+      const int bottom = clamp(std::floor(band.y0) - 2.0, h), top = clamp(std::ceil(band.y1) + 2.0, h);
+      rects.emplace_back(left, bottom, right - left, top - bottom);
+    }
+    return rects;
   }
 
   /// Range (m) along each pixel's ray from the depth buffer of the depth pass.
   void renderRange() {
     for (auto& r : renderers) r->DrawOff();
-    if (ground_depth_renderer) ground_depth_renderer->DrawOff();
+    for (auto& r : ground_depth_renderers) r->DrawOff();
     depth_renderer->DrawOn();
     window->Render();
     binding->check("rendering the depth pass");
@@ -265,7 +306,7 @@ struct SceneRenderer::Impl {
     binding->check("reading the depth buffer");
     depth_renderer->DrawOff();
     for (auto& r : renderers) r->DrawOn();
-    if (ground_depth_renderer) ground_depth_renderer->DrawOn();
+    for (auto& r : ground_depth_renderers) r->DrawOn();
     if (status != VTK_OK)
       throw RenderError(std::string(backendName(options.backend)) + ": reading the depth buffer failed");
     // Window depth z_w in [0, 1] -> camera-frame z (the glProjection near/far
@@ -343,18 +384,22 @@ SceneRenderer::SceneRenderer(const Scene& scene, const geometry::CameraIntrinsic
   });
   for (int layer = 0; layer < kLayerCount; ++layer) {
     if (layer == static_cast<int>(Layer::Objects) && has_objects) {
-      // Same layer, added first: drawn first, clears the depth buffer and
-      // writes the ground's depth without colour, both within the Objects'
-      // box on screen (ground_depth_camera).
-      m.ground_depth_camera = vtkSmartPointer<vtkCamera>::New();
-      m.ground_depth_camera->SetExplicitProjectionTransformMatrix(projection);
-      m.ground_depth_camera->UseExplicitProjectionTransformMatrixOn();
-      m.ground_depth_renderer = vtkSmartPointer<vtkRenderer>::New();
-      m.ground_depth_renderer->SetLayer(layer);
-      m.ground_depth_renderer->SetActiveCamera(m.ground_depth_camera);
-      m.ground_depth_renderer->InteractiveOff();
-      m.ground_depth_renderer->AutomaticLightCreationOff();
-      m.window->AddRenderer(m.ground_depth_renderer);
+      // Same layer, added first: drawn first, clear the depth buffer and
+      // write the ground's depth without colour, both within the bands of
+      // the Objects on screen (ground_depth_renderers).
+      for (int band = 0; band < kObjectBands; ++band) {
+        auto camera = vtkSmartPointer<vtkCamera>::New();
+        camera->SetExplicitProjectionTransformMatrix(projection);
+        camera->UseExplicitProjectionTransformMatrixOn();
+        auto renderer = vtkSmartPointer<vtkRenderer>::New();
+        renderer->SetLayer(layer);
+        renderer->SetActiveCamera(camera);
+        renderer->InteractiveOff();
+        renderer->AutomaticLightCreationOff();
+        m.window->AddRenderer(renderer);
+        m.ground_depth_cameras.push_back(camera);
+        m.ground_depth_renderers.push_back(renderer);
+      }
     }
     auto renderer = vtkSmartPointer<vtkRenderer>::New();
     if (layer == static_cast<int>(Layer::Objects) && has_objects) renderer->PreserveDepthBufferOn();
@@ -384,10 +429,15 @@ SceneRenderer::SceneRenderer(const Scene& scene, const geometry::CameraIntrinsic
   for (const auto& surface : scene.surfaces) {
     if (surface.triangles.empty()) continue;
     const vtkSmartPointer<vtkActor> actor = makeActor(surface, m.textures);
-    if (surface.layer == Layer::Objects)
+    if (surface.layer == Layer::Objects) {
+      const std::size_t first = m.object_vertices_l.size();
       m.object_vertices_l.insert(m.object_vertices_l.end(), surface.vertices_l.begin(), surface.vertices_l.end());
+      for (const auto& t : surface.triangles)
+        m.object_triangles.push_back({first + static_cast<std::size_t>(t[0]), first + static_cast<std::size_t>(t[1]),
+                                      first + static_cast<std::size_t>(t[2])});
+    }
     m.renderers[static_cast<std::size_t>(surface.layer)]->AddActor(actor);
-    if (m.ground_depth_renderer && surface.layer != Layer::Objects) {
+    if (!m.ground_depth_renderers.empty() && surface.layer != Layer::Objects) {
       // Same geometry, untextured, depth only. Its own mapper: a mapper shared
       // by a textured and an untextured actor in one frame loses the texture.
       vtkNew<vtkPolyDataMapper> mapper;
@@ -402,7 +452,7 @@ SceneRenderer::SceneRenderer(const Scene& scene, const geometry::CameraIntrinsic
       // unchanged to within 3e-4 of a digital number, and the depth is written.
       occluder->GetShaderProperty()->AddFragmentShaderReplacement(
           "//VTK::Light::Impl", false, "//VTK::Light::Impl\n  fragOutput0 = vec4(0.0, 0.0, 0.0, 1.0e-6);\n", false);
-      m.ground_depth_renderer->AddActor(occluder);
+      for (auto& r : m.ground_depth_renderers) r->AddActor(occluder);
     }
     if (fog) {
       vtkNew<vtkActor> depth_actor;  // same geometry, untextured
@@ -419,8 +469,8 @@ SceneRenderer::~SceneRenderer() {
     impl_->context->makeCurrent();
     impl_->renderers.clear();
     impl_->depth_renderer = nullptr;
-    impl_->ground_depth_renderer = nullptr;
-    impl_->ground_depth_camera = nullptr;
+    impl_->ground_depth_renderers.clear();
+    impl_->ground_depth_cameras.clear();
     impl_->window->Finalize();
     impl_->window = nullptr;
   }
@@ -438,15 +488,20 @@ void SceneRenderer::render(const geometry::CameraPose& pose, RgbImage& out, std:
   const Eigen::Vector3d axis = pose.C_c2l.col(2);
   const Eigen::Vector3d up = -pose.C_c2l.col(1);
   const Eigen::Vector3d focal = pose.position_l + axis * 100.0;
-  for (vtkCamera* camera : {m.camera.Get(), m.ground_depth_camera.Get()}) {
-    if (!camera) continue;
-    camera->SetPosition(pose.position_l.data());
-    camera->SetFocalPoint(focal.data());
-    camera->SetViewUp(up.data());
-  }
-  if (m.ground_depth_camera) {  // the box moves with the camera: set for each frame
-    m.ground_depth_camera->SetScissorRect(m.objectsScissor(pose.position_l, focal, up));
-    m.ground_depth_camera->SetUseScissor(true);
+  auto aim = [&](vtkCamera& camera) {
+    camera.SetPosition(pose.position_l.data());
+    camera.SetFocalPoint(focal.data());
+    camera.SetViewUp(up.data());
+  };
+  aim(*m.camera);
+  if (!m.ground_depth_cameras.empty()) {  // the bands move with the camera: set for each frame
+    const std::vector<vtkRecti> bands = m.objectsBands(pose.position_l, focal, up, m.ground_depth_cameras.size());
+    for (std::size_t i = 0; i < m.ground_depth_cameras.size(); ++i) {
+      vtkCamera& camera = *m.ground_depth_cameras[i];
+      aim(camera);
+      camera.SetScissorRect(i < bands.size() ? bands[i] : vtkRecti(0, 0, 0, 0));  // empty: nothing drawn
+      camera.SetUseScissor(true);
+    }
   }
   if (m.options.conditions.hasFog()) m.renderRange();
   m.window->Render();
