@@ -1,6 +1,7 @@
 #include "hybridnav/render/renderer.hpp"
 
 #include <vtkActor.h>
+#include <vtkCallbackCommand.h>
 #include <vtkCamera.h>
 #include <vtkCellArray.h>
 #include <vtkFloatArray.h>
@@ -8,6 +9,7 @@
 #include <vtkImageData.h>
 #include <vtkMatrix4x4.h>
 #include <vtkNew.h>
+#include <vtkOpenGLState.h>
 #include <vtkShaderProperty.h>
 #include <vtkPointData.h>
 #include <vtkPoints.h>
@@ -83,6 +85,29 @@ vtkSmartPointer<vtkTexture> makeTexture(const Texture& texture) {
   // The default anisotropic filtering makes llvmpipe tens of times slower.
   t->SetMaximumAnisotropicFiltering(1.0f);
   return t;
+}
+
+/// Turns GL blending off while `renderer` draws and on again after it, through
+/// VTK's state cache (vtkOpenGLState). VTK keeps blending on (source alpha,
+/// one minus source alpha) for every draw, but the scene's surfaces and the
+/// gradient background are opaque (alpha 1: a Color has no alpha, textures
+/// are RGB), and blending with a source alpha of 1 yields the source colour
+/// (OpenGL 4.5 core profile, section 17.3.6, Blending), exactly in llvmpipe's
+/// 8-bit arithmetic too (byte-identical frames): without it the frame is the
+/// same, and llvmpipe no longer reads and blends the destination's samples
+/// for every fragment.
+void drawWithoutBlending(vtkRenderer& renderer, detail::HeadlessRenderWindow& window) {
+  vtkNew<vtkCallbackCommand> command;
+  command->SetClientData(&window);
+  command->SetCallback([](vtkObject*, unsigned long event, void* client, void*) {
+    vtkOpenGLState* state = static_cast<detail::HeadlessRenderWindow*>(client)->GetState();
+    if (event == vtkCommand::StartEvent)
+      state->vtkglDisable(GL_BLEND);
+    else
+      state->vtkglEnable(GL_BLEND);
+  });
+  renderer.AddObserver(vtkCommand::StartEvent, command);
+  renderer.AddObserver(vtkCommand::EndEvent, command);
 }
 
 /// Pixel remap of radial distortion: output pixel -> position in the wider
@@ -412,6 +437,7 @@ SceneRenderer::SceneRenderer(const Scene& scene, const geometry::CameraIntrinsic
       renderer->SetBackground2(scene.sky_zenith.r, scene.sky_zenith.g, scene.sky_zenith.b);
       renderer->GradientBackgroundOn();
     }
+    drawWithoutBlending(*renderer, *m.window);  // not the ground depth pass, which relies on it
     m.window->AddRenderer(renderer);
     m.renderers.push_back(renderer);
   }
