@@ -2,8 +2,9 @@
 /// \file
 /// A statistical model of a runway-corner detector's pixel error, for the
 /// video simulated from the geometry: what a detector measured against the
-/// renderer's truth (per range bin, per image axis, separately for the near
-/// and the far threshold line), drawn afresh in every run.
+/// renderer's truth (per range bin, in the air and on the ground, per
+/// threshold line, along and across each corner's runway edge in the image),
+/// drawn afresh in every run or, with a fixed seed, once for a campaign.
 ///
 /// A detector's error is neither white nor the same at every range. Measured
 /// on rendered approaches (docs/end_to_end.md): the detector finds a corner
