@@ -161,3 +161,10 @@ TEST_CASE("filter.iterations: 3 by default, 1 the plain EKF, out of range named"
   CHECK(app::loadScenario(kApproach, {"filter.iterations=1"}).scenario.filter_iterations == 1);
   REQUIRE_THROWS_WITH(app::loadScenario(kApproach, {"filter.iterations=0"}), Catch::Contains("filter.iterations"));
 }
+
+TEST_CASE("a file name the system refuses (too long) is a one-line error, not an exception", "[app][scenario]") {
+  const std::string long_name(5000, 'x');
+  for (const std::string key : {"aerodrome", "video.camera", "video.noise_model", "gnss.ephemeris"})
+    REQUIRE_THROWS_AS(app::loadScenario(kApproach, {key + "=" + long_name}), ConfigError);
+  REQUIRE_THROWS_AS(app::loadScenario(kApproach, {"video.noise_model=/" + long_name}), ConfigError);
+}

@@ -16,7 +16,8 @@ std::string defaultCameraPath() {
 }
 
 geometry::Camera loadCamera(const std::string& path) {
-  if (!std::filesystem::exists(path)) throw ConfigError(path + ": camera file not found");
+  std::error_code ec;  // a name the system refuses (too long) is not found, not an exception
+  if (!std::filesystem::exists(path, ec)) throw ConfigError(path + ": camera file not found");
   Config c = Config::load(path);
   geometry::Camera camera;
   camera.name = c.text("name", std::filesystem::path(path).stem().string());

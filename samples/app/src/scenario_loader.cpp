@@ -74,11 +74,23 @@ std::string absolutePath(const std::string& path) {
   return ec ? path : absolute.lexically_normal().string();
 }
 
+/// Whether `path` names a regular file; false, not an exception, for a name
+/// the system refuses (too long, not a directory on the way).
+bool isFile(const std::string& path) {
+  std::error_code ec;
+  return fs::is_regular_file(path, ec);
+}
+bool isDirectory(const std::string& path) {
+  std::error_code ec;
+  return fs::is_directory(path, ec);
+}
+
 std::string resolve(const std::string& reference, const std::string& relative_to_file) {
   fs::path p(reference);
   if (p.is_absolute()) return p.string();
   const fs::path beside = fs::path(relative_to_file).parent_path() / p;
-  if (fs::exists(beside)) return beside.string();
+  std::error_code ec;
+  if (fs::exists(beside, ec)) return beside.string();
   return (fs::path(assetsDir()) / p).string();
 }
 
@@ -156,7 +168,7 @@ void loadCornerErrorAxis(Config& c, const std::string& prefix, std::size_t bins,
 }  // namespace
 
 fusion::CornerErrorModel loadCornerErrorModel(const std::string& path) {
-  if (!fs::is_regular_file(path)) throw ConfigError(path + ": corner error model file not found");
+  if (!isFile(path)) throw ConfigError(path + ": corner error model file not found");
   Config c = Config::load(path);
   fusion::CornerErrorModel model;
   const std::size_t edges = c.sequenceSize("range_edges_m");
@@ -189,7 +201,7 @@ void loadVideo(Config& c, const std::string& scenario_path, fusion::VideoSpec& v
   v.noise_px = c.number("video.noise_px", v.noise_px, 0.0, 100.0, "px");
   if (const std::string model = c.text("video.noise_model", "white"); model != "white") {
     const std::string model_path = resolve(model, scenario_path);
-    if (!fs::is_regular_file(model_path))
+    if (!isFile(model_path))
       c.fail("video.noise_model", "'" + model_path + "'", "white, or a corner error model file (docs/formats.md)");
     c.echo("video.noise_model", absolutePath(model_path));
     v.corner_errors = loadCornerErrorModel(model_path);
@@ -222,7 +234,7 @@ void loadVideo(Config& c, const std::string& scenario_path, fusion::VideoSpec& v
     v.gate = gate;
   }
   const std::string camera = resolve(c.text("video.camera", defaultCameraPath()), scenario_path);
-  if (!fs::is_regular_file(camera)) c.fail("video.camera", "'" + camera + "'", "an existing camera asset file");
+  if (!isFile(camera)) c.fail("video.camera", "'" + camera + "'", "an existing camera asset file");
   c.echo("video.camera", absolutePath(camera));  // config_used.yaml replays from any folder
   v.camera = loadCamera(camera);
 }
@@ -386,8 +398,8 @@ LoadedScenario loadFromConfig(Config& c, const std::string& path) {
   g.ephemeris = c.text("gnss.ephemeris", "nominal");
   if (g.ephemeris != "nominal") {
     g.ephemeris = resolve(g.ephemeris, path);
-    if (!fs::is_regular_file(g.ephemeris))
-      c.fail("gnss.ephemeris", "'" + g.ephemeris + "'" + (fs::is_directory(g.ephemeris) ? " (a directory)" : ""),
+    if (!isFile(g.ephemeris))
+      c.fail("gnss.ephemeris", "'" + g.ephemeris + "'" + (isDirectory(g.ephemeris) ? " (a directory)" : ""),
              "nominal or an existing RINEX 3 / 4 navigation or YUMA almanac file");
     c.echo("gnss.ephemeris", absolutePath(g.ephemeris));
   }
@@ -477,8 +489,8 @@ LoadedScenario loadFromConfig(Config& c, const std::string& path) {
                                    : fusion::Anchor::Runways;
   if (c.has("aerodrome") || t.anchor != fusion::Anchor::Start) {
     const std::string aerodrome_path = resolve(c.text("aerodrome"), path);
-    if (!fs::is_regular_file(aerodrome_path))
-      c.fail("aerodrome", "'" + aerodrome_path + "'" + (fs::is_directory(aerodrome_path) ? " (a directory)" : ""),
+    if (!isFile(aerodrome_path))
+      c.fail("aerodrome", "'" + aerodrome_path + "'" + (isDirectory(aerodrome_path) ? " (a directory)" : ""),
              "an existing aerodrome asset file");
     c.echo("aerodrome", absolutePath(aerodrome_path));
     out.aerodrome = loadAerodrome(aerodrome_path);
