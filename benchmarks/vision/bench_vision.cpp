@@ -95,14 +95,20 @@ void BM_DetectColdArea(benchmark::State& state) { run(state, false, true); }
 void BM_DetectTrackingArea(benchmark::State& state) { run(state, true, true); }
 
 #ifdef HYBRIDNAV_BENCH_APP
-void run1080p(benchmark::State& state, bool tracking) {
-  measure(state, vision::RunwayDetector(app::loadDetectorParams(app::defaultDetectorParamsPath())),
-          "lfbo_frames_1080p", tracking);
+void run1080p(benchmark::State& state, bool tracking, bool markings = true) {
+  vision::DetectorParams params = app::loadDetectorParams(app::defaultDetectorParamsPath());
+  if (!markings) params.markings = 0;
+  measure(state, vision::RunwayDetector(params), "lfbo_frames_1080p", tracking);
 }
 void BM_Detect1080pCold(benchmark::State& state) { run1080p(state, false); }
 void BM_Detect1080pTracking(benchmark::State& state) { run1080p(state, true); }
+// Without the painted markings' verification (markings 0): its cost.
+void BM_Detect1080pColdNoMarkings(benchmark::State& state) { run1080p(state, false, false); }
+void BM_Detect1080pTrackingNoMarkings(benchmark::State& state) { run1080p(state, true, false); }
 BENCHMARK(BM_Detect1080pCold)->DenseRange(0, 3)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_Detect1080pTracking)->DenseRange(0, 3)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_Detect1080pColdNoMarkings)->DenseRange(0, 3)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_Detect1080pTrackingNoMarkings)->DenseRange(0, 3)->Unit(benchmark::kMillisecond)->UseRealTime();
 #endif
 
 // Frames 1..3 of the stored sequence (frame 0 has no runway in view).

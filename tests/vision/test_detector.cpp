@@ -281,6 +281,9 @@ TEST_CASE("detector on a synthetic anti-aliased runway: sub-pixel corners, hones
                                          Vector2d(331.9, 280.2)};
   const cv::Mat image = syntheticRunway(truth);
   const vision::RunwayDetector detector;
+  vision::DetectorParams no_markings;
+  no_markings.markings = 0;
+  const vision::RunwayDetector unmarked(no_markings);
   const vision::Detection d = detector.detect(image);
   INFO(d.reason);
   REQUIRE(d.corners.size() == 4);
@@ -291,7 +294,10 @@ TEST_CASE("detector on a synthetic anti-aliased runway: sub-pixel corners, hones
     const double sigma_max = std::sqrt(Eigen::SelfAdjointEigenSolver<Matrix2d>(c.cov_px2).eigenvalues()(1));
     CHECK(sigma_max > 0.05);
     CHECK(sigma_max < 1.0);
-    CHECK(c.confidence > 0.5);
+    // No threshold stripes on a runway wide enough to show them: the
+    // markings' verification halves the outline's confidence.
+    CHECK(c.confidence == Approx(0.5 * unmarked.detect(image).find(c.corner)->confidence));
+    CHECK(c.confidence >= 0.5 * 0.5);
   }
   SECTION("tracking near the truth finds the same corners, fast path") {
     std::vector<vision::CornerPrior> priors;

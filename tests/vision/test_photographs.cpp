@@ -78,12 +78,18 @@ TEST_CASE("frames without a runway give no fix: noise, textures, the camera turn
   CHECK(detector.detect(uniform).corners.empty());
   CHECK(detector.detect(gauss).corners.empty());
   // Smoothed noise: blotches of grey and green (fields). Finer blotches
-  // (sigma 2 and 6 px) still give false fixes at confidences 0.3 to 0.6
-  // (docs/detector.md, "Photographs").
-  cv::Mat blotches;
-  cv::GaussianBlur(uniform, blotches, cv::Size(), 15.0);
-  cv::normalize(blotches, blotches, 0, 255, cv::NORM_MINMAX);
-  CHECK(detector.detect(blotches).corners.empty());
+  // (sigma 2 and 6 px) gave false fixes at confidences 0.3 to 0.6 until the
+  // markings' verification: their outlines are wide enough to show threshold
+  // stripes and show none, which halves the confidence below the reporting
+  // threshold (docs/detector.md, "Painted markings").
+  for (const double sigma : {15.0, 6.0, 2.0}) {
+    cv::Mat blotches;
+    cv::GaussianBlur(uniform, blotches, cv::Size(), sigma);
+    cv::normalize(blotches, blotches, 0, 255, cv::NORM_MINMAX);
+    const vision::Detection d = detector.detect(blotches);
+    INFO("blotches of sigma " << sigma << " px: " << (d.markings ? d.markings->summary() : d.reason));
+    CHECK(d.corners.empty());
+  }
   // The rendered frame of the turn (runway out of view) and the sky half of
   // a frame with the runway: the camera pointing away.
   CHECK(detector.detect(storedFrame("000100.png")).corners.empty());

@@ -1,5 +1,8 @@
 #include "hybridnav/vision/detector.hpp"
 
+#include "hybridnav/vision/markings.hpp"
+#include "bilinear_sampler.hpp"
+
 #include <Eigen/Eigenvalues>
 #include <Eigen/LU>
 #include <algorithm>
@@ -19,25 +22,7 @@ namespace {
 using Eigen::Vector2d;
 constexpr double kPi = 3.14159265358979323846;
 
-/// Bilinear sample of a CV_32F image (clamped at the border), in the pixel-centre convention.
-struct Sampler {
-  cv::Mat img;  // a header: shares the pixels, whatever the caller's Mat's lifetime
-  cv::Point offset;  // image coordinates of img(0, 0)
-  bool inside(const Vector2d& p) const {
-    const double x = p.x() - offset.x, y = p.y() - offset.y;
-    return x >= 0.0 && y >= 0.0 && x <= img.cols - 1.0 && y <= img.rows - 1.0;
-  }
-  double operator()(const Vector2d& p) const {
-    const double x = std::clamp(p.x() - offset.x, 0.0, img.cols - 1.001);
-    const double y = std::clamp(p.y() - offset.y, 0.0, img.rows - 1.001);
-    const int x0 = static_cast<int>(x), y0 = static_cast<int>(y);
-    const double fx = x - x0, fy = y - y0;
-    const float* r0 = img.ptr<float>(y0);
-    const float* r1 = img.ptr<float>(y0 + 1);
-    const double a = r0[x0], b = r0[x0 + 1], c = r1[x0], d = r1[x0 + 1];
-    return (1.0 - fy) * ((1.0 - fx) * a + fx * b) + fy * ((1.0 - fx) * c + fx * d);
-  }
-};
+using Sampler = BilinearSampler;
 
 /// A Hough segment oriented upwards (a: lower end, b: upper end).
 struct Segment {
@@ -876,6 +861,41 @@ double confidenceOf(const Hypothesis& hy, double edge_fraction, double end_fract
   return support * (0.5 + 0.5 * contrast);
 }
 
+/// The image box (clipped) holding a hypothesis between its near line and
+/// its far line, or the edges' vanishing point, with a margin.
+cv::Rect markingBox(const Hypothesis& hy, int width, int height) {
+  std::vector<Vector2d> pts;
+  for (const auto* end : {&hy.near_line, &hy.far_line})
+    if (*end)
+      for (const auto* edge : {&hy.left, &hy.right})
+        if (*edge)
+          if (const auto x = intersect(**edge, **end)) pts.push_back(*x);
+  if (!hy.far_line && hy.left && hy.right)
+    if (const auto x = intersect(*hy.left, *hy.right)) pts.push_back(*x);
+  // Past the threshold: the edges down to the image's bottom.
+  if (!hy.near_line && hy.left && hy.right)
+    for (const auto* edge : {&hy.left, &hy.right}) {
+      const Vector2d& c = (*edge)->centroid;
+      const Vector2d& d = (*edge)->direction;
+      if (std::abs(d.y()) > 1e-6) pts.push_back(c + d * ((height - 1.0 - c.y()) / d.y()));
+    }
+  if (pts.size() < 3) return {};
+  double u0 = 1e18, u1 = -1e18, v0 = 1e18, v1 = -1e18;
+  for (const auto& q : pts) {
+    if (!q.allFinite()) return {};
+    u0 = std::min(u0, q.x());
+    u1 = std::max(u1, q.x());
+    v0 = std::min(v0, q.y());
+    v1 = std::max(v1, q.y());
+  }
+  const int x0 = std::clamp(static_cast<int>(std::floor(u0)) - 6, 0, width);
+  const int x1 = std::clamp(static_cast<int>(std::ceil(u1)) + 7, 0, width);
+  const int y0 = std::clamp(static_cast<int>(std::floor(v0)) - 6, 0, height);
+  const int y1 = std::clamp(static_cast<int>(std::ceil(v1)) + 7, 0, height);
+  if (x1 - x0 < 4 || y1 - y0 < 4) return {};
+  return {x0, y0, x1 - x0, y1 - y0};
+}
+
 }  // namespace
 
 const std::vector<ParameterInfo>& parameterTable() {
@@ -971,6 +991,20 @@ const std::vector<ParameterInfo>& parameterTable() {
        "corners whose fitted sigma (major axis, before covariance_scale) exceeds this are not reported (px); an "
        "edge meeting its end line at a grazing angle, as the far end seen from the runway, gives such corners"},
       {"min_confidence", &P::min_confidence, 0, 1, false, "corners below this confidence are not reported"},
+      {"markings", &P::markings, 0, 1, true,
+       "1: each runway found is checked against its painted markings in the grey level (vision/markings.hpp): "
+       "the side stripes along its edges (paved shoulders move an edge onto them) and the threshold stripes "
+       "(a blast pad or a stopway before the threshold moves the near line to where they say, by the "
+       "cross-ratio of their ends and the edges' vanishing point); 0: the pavement's outline is taken as is"},
+      {"marking_contrast", &P::marking_contrast, 1, 255, false,
+       "markings: a white marking exceeds the pavement beside it by at least this (8-bit grey)"},
+      {"stripes_min_width_px", &P::stripes_min_width_px, 8, 4096, false,
+       "markings: the threshold stripes are sought when the near end is at least this wide (px; 12 stripes of "
+       "1.6 m on a 45 m runway are 1.4 px wide at 40 px)"},
+      {"unmarked_confidence", &P::unmarked_confidence, 0, 1, false,
+       "markings: factor on the confidence of every corner of a runway whose markings were sought where a "
+       "marked runway shows them and not found (threshold stripes on a near end at least stripes_min_width_px "
+       "wide, side stripes on 12 or more scan lines per edge; 1: no penalty)"},
   };
   return table;
 }
@@ -1346,7 +1380,7 @@ Detection RunwayDetector::detect(const cv::Mat& input, const std::vector<CornerP
 
   // Refine the best few distinct hypotheses; keep the first that completes
   // (the score order is the preference order).
-  const Hypothesis* chosen = nullptr;
+  Hypothesis* chosen = nullptr;
   std::vector<Hypothesis> done;
   for (std::size_t i = 0; i < hyps.size() && done.size() < 6; ++i) {
     bool duplicate = false;
@@ -1364,7 +1398,27 @@ Detection RunwayDetector::detect(const cv::Mat& input, const std::vector<CornerP
     }
   }
   if (!chosen) return finish("no runway end found between the edge pairs");
-  const Hypothesis& h = *chosen;
+  Hypothesis& h = *chosen;
+  // The pavement's outline against the painted markings (markings.hpp):
+  // shoulders and a paved area before the threshold move it off the runway.
+  double marking_factor = 1.0;
+  if (p.markings >= 0.5 && h.left && h.right && (h.near_line || h.far_line)) {
+    const cv::Rect box = markingBox(h, width, height);
+    if (box.area() > 0) {
+      cv::Mat grey;
+      if (image.channels() == 3)
+        cv::cvtColor(image(box), grey, cv::COLOR_BGR2GRAY);
+      else
+        grey = image(box);
+      grey.convertTo(grey, CV_32F);
+      MarkingOptions mo;
+      mo.contrast_dn = p.marking_contrast;
+      mo.stripes_min_width_px = p.stripes_min_width_px;
+      out.markings = verifyMarkings(grey, box.x, box.y, *h.left, *h.right, h.near_line ? &*h.near_line : nullptr,
+                                    h.far_line ? &*h.far_line : nullptr, mo);
+      if (out.markings->unmarked()) marking_factor = p.unmarked_confidence;
+    }
+  }
   out.left = h.left;
   out.right = h.right;
   out.near_line = h.near_line;
@@ -1407,7 +1461,7 @@ Detection RunwayDetector::detect(const cv::Mat& input, const std::vector<CornerP
     if (!(std::sqrt(Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d>(cov).eigenvalues()(1)) <= p.max_sigma_px))
       return;
     d.cov_px2 = crossingCovariance(edge, end, lineVariance(edge, *x), lineVariance(end, *x));
-    d.confidence = confidenceOf(h, ef, nf, p.min_contrast);
+    d.confidence = marking_factor * confidenceOf(h, ef, nf, p.min_contrast);
     if (d.confidence < p.min_confidence) return;
     // The tracking gate reads the covariance before the shared lines'
     // multiplicities (which depend on the corners that pass it): stricter

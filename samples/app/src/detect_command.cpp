@@ -32,7 +32,9 @@ std::string detectHelp() {
          "8192 x 8192 px and prints on stdout\n"
          "  {\"corners\": [{\"corner\": \"near_left\", \"u_px\": 0, \"v_px\": 0, \"cov_px2\": [[0,0],[0,0]],\n"
          "                \"confidence\": 0}], \"time_ms\": 0}\n"
-         "(an empty list when nothing is found); u right, v down, the centre of the top-left pixel is (0, 0).\n"
+         "(an empty list when nothing is found); u right, v down, the centre of the top-left pixel is (0, 0);\n"
+         "\"markings\": one line of what the runway's painted markings said (side and threshold stripes found,\n"
+         "edges or threshold moved onto them), when a runway was found and checked.\n"
          "  --camera F   camera asset (format of assets/cameras/cockpit.yaml): each corner adds its camera angles\n"
          "               \"alpha_u_rad\", \"alpha_v_rad\" (tan alpha = normalised undistorted coordinate) and\n"
          "               \"cov_rad2\"; the image must have the camera's size\n"
@@ -160,7 +162,9 @@ int detectCommand(const std::vector<std::string>& args) {
     }
     o << "}";
   }
-  o << "], \"time_ms\": " << jsonNumber(time_ms, 4) << "}\n";
+  o << "], \"time_ms\": " << jsonNumber(time_ms, 4);
+  if (detection.markings) o << ", \"markings\": \"" << detection.markings->summary() << "\"";
+  o << "}\n";
   std::cout << o.str();
   return 0;
 }

@@ -26,7 +26,12 @@
 ///     robust total least squares), corners as line intersections, and their
 ///     covariance from the fits: the residual scatter plus the pixel-grid
 ///     quantisation of an edge that runs along a row or a column (which no
-///     scatter reveals: thesis 4.4 assumed a flat 3 px instead).
+///     scatter reveals: thesis 4.4 assumed a flat 3 px instead);
+///  6. the lines checked against the runway's painted markings in the grey
+///     level (markings.hpp): edges moved onto the side stripes (paved
+///     shoulders), the near line onto the threshold the threshold stripes
+///     give (a blast pad, a stopway), and the confidence lowered where a
+///     marked runway would show them and none are found.
 ///
 /// Pixel convention as camera.hpp: u right, v down, centre of the top-left
 /// pixel at (0, 0).
@@ -90,6 +95,10 @@ struct DetectorParams {
   double min_corner_angle_deg = 3;      ///< edges and end lines crossing at a smaller angle give no corner
   double max_sigma_px = 1.0;            ///< corners with a larger fitted sigma (major axis, before covariance_scale) are not reported
   double min_confidence = 0.3;          ///< detections below this confidence are not reported
+  double markings = 1;                  ///< 1: verify (and correct) each runway against its painted markings (markings.hpp)
+  double marking_contrast = 20;         ///< a white marking exceeds the pavement beside it by this (8-bit grey)
+  double stripes_min_width_px = 40;     ///< near-end width from which the threshold stripes are sought
+  double unmarked_confidence = 0.5;     ///< confidence factor of a runway whose markings were sought and not found (MarkingEvidence::unmarked)
 };
 
 struct ParameterInfo {
@@ -154,12 +163,47 @@ struct ImageLine {
   }
 };
 
+/// What the painted markings said about a runway hypothesis (markings.hpp).
+struct MarkingEvidence {
+  /// Side stripes: scan lines tried and with a stripe found, per edge (0 left, 1 right).
+  int edge_scans[2] = {0, 0};
+  int edge_found[2] = {0, 0};
+  /// Median distance of the stripes' outer boundary inside the hypothesised
+  /// edge, at the near line (px; NaN when not measured).
+  double edge_inset_px[2] = {0.0, 0.0};
+  bool edge_moved[2] = {false, false};
+  /// Threshold stripes.
+  bool stripes_searched = false;  ///< the near end was wide enough for them to be resolved
+  bool stripes_found = false;
+  int stripe_count = 0;           ///< bright runs on the band's middle scan line
+  double stripes_start_px = 0.0;  ///< band start and end, px up the axis from the near line
+  double stripes_end_px = 0.0;
+  double threshold_shift_px = 0.0;  ///< threshold from the stripes minus the near line, px up the axis
+  double threshold_sigma_px = 0.0;  ///< its standard deviation
+  bool stripes_rotated = false;     ///< the stripes' two halves turned the threshold line
+  bool near_moved = false;
+  /// Whether markings were sought where a marked runway shows them and not
+  /// found: the threshold stripes on a wide enough near end, or the side
+  /// stripes on at least 12 scan lines per edge, found on under a quarter
+  /// of them on both edges (on the LFBO frames a runway shows them on half
+  /// or more from 8 km in).
+  bool unmarked() const {
+    const bool no_sides = edge_scans[0] >= 12 && edge_scans[1] >= 12 && 4 * edge_found[0] < edge_scans[0] &&
+                          4 * edge_found[1] < edge_scans[1];
+    return (stripes_searched && !stripes_found) || no_sides;
+  }
+  /// One line for reports and logs.
+  std::string summary() const;
+};
+
 struct Detection {
   std::vector<CornerDetection> corners;  ///< found corners, each separately (possibly none)
   bool tracking = false;                 ///< whether a prior restricted the search
   double time_ms = 0.0;
   std::string reason;                    ///< why nothing (or not all) was found
   std::optional<ImageLine> left, right, near_line, far_line;
+  /// What the painted markings said (DetectorParams::markings; markings.hpp).
+  std::optional<MarkingEvidence> markings;
   const CornerDetection* find(RunwayCorner c) const;
 };
 

@@ -1,0 +1,267 @@
+// The marking verification (vision/markings.hpp) on a metric synthetic
+// approach: a pinhole camera over a flat runway drawn from its Annex 14
+// markings (side stripes, threshold stripes), with paved shoulders and a
+// blast pad lighter than the runway, anti-aliased by drawing at 8x. The
+// detector takes the pavement's outline; the markings must put the corners
+// back on the runway, with covariances that cover the remaining error.
+#include <Eigen/Dense>
+#include <catch2/catch.hpp>
+#include <cmath>
+#include <opencv2/imgproc.hpp>
+#include <vector>
+
+#include "hybridnav/vision/detector.hpp"
+#include "hybridnav/vision/markings.hpp"
+
+using namespace hybridnav;
+using Eigen::Matrix2d;
+using Eigen::Vector2d;
+using Eigen::Vector3d;
+
+namespace {
+
+struct Approach {
+  double range_m = 600.0;    // camera to the threshold, along the runway
+  double lateral_m = 3.0;    // camera right of the centreline
+  double height_m = 46.0;    // above the runway
+  double yaw_deg = 1.0;      // heading right of the runway's
+  double width_m = 45.0;
+  double length_m = 3000.0;
+  double shoulder_m = 0.0;   // paved shoulders each side
+  double blast_pad_m = 0.0;  // paved area before the threshold
+  bool markings = true;      // side and threshold stripes
+};
+
+constexpr int kWidth = 800, kHeight = 600;
+constexpr double kFocal = 1000.0, kCu = 399.5, kCv = 299.5;
+
+/// Image of a runway point (s along from the threshold, l right of the axis),
+/// the camera looking at the runway point 300 m past the threshold.
+Vector2d project(const Approach& a, double s, double l) {
+  const Vector3d camera(-a.range_m, a.lateral_m, -a.height_m);  // x along, y right, z down
+  const double pitch = std::atan2(a.height_m, a.range_m + 300.0), yaw = a.yaw_deg * M_PI / 180.0;
+  const Vector3d fwd(std::cos(pitch) * std::cos(yaw), std::cos(pitch) * std::sin(yaw), std::sin(pitch));
+  const Vector3d right(-std::sin(yaw), std::cos(yaw), 0.0);
+  const Vector3d down = fwd.cross(right);
+  const Vector3d q = Vector3d(s, l, 0.0) - camera;
+  return {kCu + kFocal * right.dot(q) / fwd.dot(q), kCv + kFocal * down.dot(q) / fwd.dot(q)};
+}
+
+/// Threshold stripes of a 45 m runway as the renderer draws them (Annex 14,
+/// 5.2.4): 12, within 3 m of the edges, a double space at the centre.
+std::vector<std::pair<double, double>> stripeSpans(double width_m) {
+  const int per_side = 6;
+  const double span = 0.5 * width_m - 3.0;
+  const double stripe = std::min(1.8, 0.5 * span / per_side), space = span / per_side - stripe;
+  std::vector<std::pair<double, double>> out;
+  for (int side = -1; side <= 1; side += 2)
+    for (int k = 0; k < per_side; ++k) {
+      const double inner = space + k * (stripe + space);
+      out.emplace_back(side * inner, side * (inner + stripe));
+    }
+  return out;
+}
+
+cv::Mat render(const Approach& a) {
+  constexpr int kScale = 8;
+  cv::Mat big(kHeight * kScale, kWidth * kScale, CV_8UC3, cv::Scalar(60, 120, 95));  // grass
+  big(cv::Rect(0, 0, big.cols, 120 * kScale)).setTo(cv::Scalar(220, 180, 140));       // sky band
+  auto rect = [&](double s0, double s1, double l0, double l1, const cv::Scalar& colour) {
+    std::vector<cv::Point> quad;
+    for (const auto& [s, l] : {std::pair{s0, l0}, std::pair{s1, l0}, std::pair{s1, l1}, std::pair{s0, l1}}) {
+      const Vector2d p = project(a, s, l);
+      quad.emplace_back(static_cast<int>(std::lround((p.x() + 0.5) * kScale * 16.0)),
+                        static_cast<int>(std::lround((p.y() + 0.5) * kScale * 16.0)));
+    }
+    cv::fillConvexPoly(big, quad, colour, cv::LINE_8, 4);
+  };
+  const double half = 0.5 * a.width_m;
+  const cv::Scalar concrete(135, 138, 140), asphalt(74, 74, 78), white(228, 232, 232);
+  if (a.shoulder_m > 0.0) {
+    rect(-a.blast_pad_m, a.length_m + a.blast_pad_m, -half - a.shoulder_m, -half, concrete);
+    rect(-a.blast_pad_m, a.length_m + a.blast_pad_m, half, half + a.shoulder_m, concrete);
+  }
+  if (a.blast_pad_m > 0.0) {
+    rect(-a.blast_pad_m, 0.0, -half, half, concrete);
+    rect(a.length_m, a.length_m + a.blast_pad_m, -half, half, concrete);
+  }
+  rect(0.0, a.length_m, -half, half, asphalt);
+  if (a.markings) {
+    rect(0.0, a.length_m, -half, -half + 0.9, white);
+    rect(0.0, a.length_m, half - 0.9, half, white);
+    for (const auto& [l0, l1] : stripeSpans(a.width_m)) rect(6.0, 36.0, l0, l1, white);
+    for (double s = 75.0; s + 30.0 <= a.length_m - 75.0; s += 50.0) rect(s, s + 30.0, -0.45, 0.45, white);
+  }
+  cv::Mat small;
+  cv::resize(big, small, cv::Size(kWidth, kHeight), 0.0, 0.0, cv::INTER_AREA);
+  return small;
+}
+
+Vector2d truth(const Approach& a, geometry::RunwayCorner c) {
+  const double half = 0.5 * a.width_m;
+  switch (c) {
+    case geometry::RunwayCorner::NearLeft: return project(a, 0.0, -half);
+    case geometry::RunwayCorner::NearRight: return project(a, 0.0, half);
+    case geometry::RunwayCorner::FarLeft: return project(a, a.length_m, -half);
+    default: return project(a, a.length_m, half);
+  }
+}
+
+vision::DetectorParams params(bool markings) {
+  vision::DetectorParams p;  // the shipped anti-aliased frames' base (assets/detector/msaa4.yaml)
+  p.edge_quantisation_px = 0.25;
+  p.far_end_by_grey = 1;
+  p.area_edges = 1;
+  p.blur_sigma_px = 0.4;
+  p.refine_blur_sigma_px = 0.4;
+  p.max_pavement_level = 30;
+  p.profile_half_px = 3;
+  p.error_correlation_px = 1;
+  p.covariance_scale = 2;
+  p.max_sigma_px = 1;
+  p.markings = markings ? 1 : 0;
+  return p;
+}
+
+double nees(const vision::CornerDetection& c, const Vector2d& t) {
+  const Vector2d e = c.uv - t;
+  return e.dot(c.cov_px2.inverse() * e);
+}
+
+}  // namespace
+
+TEST_CASE("markings: a plain runway is confirmed, its corners unchanged", "[vision][markings]") {
+  for (const double range : {450.0, 900.0}) {
+    Approach a;
+    a.range_m = range;
+    a.height_m = 15.0 + range * std::tan(3.0 * M_PI / 180.0);
+    const cv::Mat image = render(a);
+    const vision::Detection off = vision::RunwayDetector(params(false)).detect(image);
+    const vision::Detection on = vision::RunwayDetector(params(true)).detect(image);
+    INFO("range " << range << " m: " << on.reason);
+    REQUIRE(on.markings);
+    INFO(on.markings->summary());
+    CHECK(on.markings->stripes_searched);
+    CHECK(on.markings->stripes_found);
+    CHECK(on.markings->stripe_count == 12);
+    // The stripes put the threshold where the pavement starts, within their
+    // own uncertainty.
+    CHECK(std::abs(on.markings->threshold_shift_px) < 3.0 * on.markings->threshold_sigma_px + 0.3);
+    CHECK(!on.markings->near_moved);
+    CHECK(!on.markings->edge_moved[0]);
+    CHECK(!on.markings->edge_moved[1]);
+    REQUIRE(on.corners.size() == off.corners.size());
+    REQUIRE(on.corners.size() >= 2);
+    for (std::size_t i = 0; i < on.corners.size(); ++i) {
+      CHECK(on.corners[i].uv == off.corners[i].uv);
+      CHECK(on.corners[i].confidence == off.corners[i].confidence);
+      CHECK((on.corners[i].uv - truth(a, on.corners[i].corner)).norm() < 0.5);
+    }
+  }
+}
+
+TEST_CASE("markings: shoulders and a blast pad are not the runway", "[vision][markings]") {
+  struct Case {
+    double shoulder, pad, range;
+  };
+  for (const Case& k : {Case{7.5, 0.0, 600.0}, Case{0.0, 120.0, 600.0}, Case{7.5, 120.0, 450.0},
+                        Case{7.5, 120.0, 900.0}, Case{10.0, 250.0, 450.0}}) {
+    Approach a;
+    a.shoulder_m = k.shoulder;
+    a.blast_pad_m = k.pad;
+    a.range_m = k.range;
+    a.height_m = 15.0 + k.range * std::tan(3.0 * M_PI / 180.0);
+    const cv::Mat image = render(a);
+    INFO("shoulders " << k.shoulder << " m, blast pad " << k.pad << " m, range " << k.range << " m");
+    // The pavement's outline alone puts the near corners off the runway.
+    const vision::Detection off = vision::RunwayDetector(params(false)).detect(image);
+    double worst_off = 0.0;
+    for (const auto& c : off.corners) worst_off = std::max(worst_off, (c.uv - truth(a, c.corner)).norm());
+    CHECK(worst_off > 3.0);
+    const vision::Detection on = vision::RunwayDetector(params(true)).detect(image);
+    INFO(on.reason);
+    REQUIRE(on.markings);
+    INFO(on.markings->summary());
+    CHECK(on.markings->near_moved == (k.pad > 0.0));
+    CHECK(on.markings->edge_moved[0] == (k.shoulder > 0.0));
+    CHECK(on.markings->edge_moved[1] == (k.shoulder > 0.0));
+    for (const auto& c : on.corners) UNSCOPED_INFO(geometry::cornerName(c.corner) << " at " << c.uv.transpose());
+    const auto* nl = on.find(geometry::RunwayCorner::NearLeft);
+    const auto* nr = on.find(geometry::RunwayCorner::NearRight);
+    REQUIRE(nl);
+    REQUIRE(nr);
+    for (const auto* c : {nl, nr}) {
+      const Vector2d t = truth(a, c->corner);
+      INFO(geometry::cornerName(c->corner) << " at " << c->uv.transpose() << ", truth " << t.transpose());
+      INFO("covariance " << c->cov_px2);
+      CHECK((c->uv - t).norm() < 0.6);
+      CHECK(nees(*c, t) < 13.8);  // chi-square, 2 dof, 99.9 %
+    }
+  }
+}
+
+TEST_CASE("markings: a wide runway without threshold stripes is reported with less confidence", "[vision][markings]") {
+  Approach a;
+  a.markings = false;
+  const cv::Mat image = render(a);
+  const vision::Detection off = vision::RunwayDetector(params(false)).detect(image);
+  const vision::Detection on = vision::RunwayDetector(params(true)).detect(image);
+  REQUIRE(on.markings);
+  CHECK(on.markings->stripes_searched);
+  CHECK(!on.markings->stripes_found);
+  REQUIRE(on.corners.size() == off.corners.size());
+  REQUIRE(!on.corners.empty());
+  for (std::size_t i = 0; i < on.corners.size(); ++i) {
+    CHECK(on.corners[i].uv == off.corners[i].uv);
+    CHECK(on.corners[i].confidence == Approx(params(true).unmarked_confidence * off.corners[i].confidence));
+  }
+  // At 3 km the threshold stripes are not resolved (not sought), the side
+  // stripes are: a marked runway keeps its confidence, an unmarked one (a
+  // road, a field's outline) does not.
+  for (const bool marked : {true, false}) {
+    Approach far;
+    far.range_m = 3000.0;
+    far.height_m = 15.0 + 3000.0 * std::tan(3.0 * M_PI / 180.0);
+    far.markings = marked;
+    const cv::Mat image3 = render(far);
+    const vision::Detection d = vision::RunwayDetector(params(true)).detect(image3);
+    const vision::Detection d_off = vision::RunwayDetector(params(false)).detect(image3);
+    REQUIRE(d.markings);
+    INFO((marked ? "marked: " : "unmarked: ") << d.markings->summary());
+    CHECK(!d.markings->stripes_searched);
+    CHECK(d.markings->unmarked() == !marked);
+    REQUIRE(d.corners.size() == d_off.corners.size());
+    REQUIRE(!d.corners.empty());
+    for (std::size_t i = 0; i < d.corners.size(); ++i)
+      CHECK(d.corners[i].confidence ==
+            Approx((marked ? 1.0 : params(true).unmarked_confidence) * d_off.corners[i].confidence));
+  }
+}
+
+TEST_CASE("markings: bad input leaves the lines alone", "[vision][markings]") {
+  vision::ImageLine left, right, near_line;
+  left.centroid = {300.0, 400.0};
+  left.direction = Vector2d(0.2, -1.0).normalized();
+  right.centroid = {400.0, 400.0};
+  right.direction = Vector2d(-0.2, -1.0).normalized();
+  near_line.centroid = {350.0, 450.0};
+  near_line.direction = {1.0, 0.0};
+  const vision::ImageLine l0 = left, r0 = right, n0 = near_line;
+  // No image, the wrong type, no end line: nothing measured, nothing moved.
+  for (const cv::Mat& grey : {cv::Mat(), cv::Mat(600, 800, CV_8U, cv::Scalar(90))}) {
+    const vision::MarkingEvidence ev = vision::verifyMarkings(grey, 0, 0, left, right, &near_line, nullptr);
+    CHECK(!ev.stripes_searched);
+    CHECK(ev.edge_scans[0] == 0);
+  }
+  const cv::Mat flat(600, 800, CV_32F, cv::Scalar(90.0f));
+  CHECK(vision::verifyMarkings(flat, 0, 0, left, right, nullptr, nullptr).edge_scans[0] == 0);
+  // A flat grey image: searched, nothing found, nothing moved.
+  const vision::MarkingEvidence ev = vision::verifyMarkings(flat, 0, 0, left, right, &near_line, nullptr);
+  CHECK(ev.stripes_searched);
+  CHECK(!ev.stripes_found);
+  CHECK(ev.edge_found[0] == 0);
+  CHECK(left.centroid == l0.centroid);
+  CHECK(right.centroid == r0.centroid);
+  CHECK(near_line.centroid == n0.centroid);
+  CHECK(!ev.summary().empty());
+}

@@ -1,0 +1,506 @@
+#include "hybridnav/vision/markings.hpp"
+
+#include "bilinear_sampler.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <opencv2/core.hpp>
+#include <vector>
+
+namespace hybridnav::vision {
+namespace {
+
+using Eigen::Vector2d;
+
+using GreySampler = BilinearSampler;
+
+/// Crossing of line l with the line through p along d.
+std::optional<Vector2d> cross(const ImageLine& l, const Vector2d& p, const Vector2d& d) {
+  const Vector2d n = l.normal();
+  const double den = n.dot(d);
+  if (std::abs(den) < 1e-9) return std::nullopt;
+  return p + d * (n.dot(l.centroid - p) / den);
+}
+
+double percentile(std::vector<double> x, double q) {
+  if (x.empty()) return 0.0;
+  const auto k = static_cast<std::ptrdiff_t>(std::clamp(q, 0.0, 1.0) * static_cast<double>(x.size() - 1));
+  std::nth_element(x.begin(), x.begin() + k, x.end());
+  return x[static_cast<std::size_t>(k)];
+}
+
+/// Sub-sample position of the largest rise of g over [lo, hi] (indices),
+/// parabolic interpolation of the central differences; -1 when flat.
+double steepestRise(const std::vector<double>& g, int lo, int hi) {
+  int best = -1;
+  double best_d = 0.0;
+  for (int k = std::max(lo, 1); k <= std::min(hi, static_cast<int>(g.size()) - 2); ++k) {
+    const double d = g[k + 1] - g[k - 1];
+    if (d > best_d) {
+      best_d = d;
+      best = k;
+    }
+  }
+  if (best < 2 || best > static_cast<int>(g.size()) - 3) return best;
+  const double dm = g[best] - g[best - 2], dp = g[best + 2] - g[best];
+  const double den = dm - 2.0 * best_d + dp;
+  return best + (den < 0.0 ? std::clamp(0.5 * (dm - dp) / den, -0.5, 0.5) : 0.0);
+}
+
+/// The runway frame of a hypothesis: the axis from the near line's middle to
+/// the edges' vanishing point, and the scan lines parallel to the near line.
+struct Frame {
+  Vector2d vp, mid, axis, across;  // across: unit, from the left edge to the right
+  double d_near = 0.0;             // |vp - mid|
+  double width = 0.0;              // near-line width
+  bool valid = false;
+
+  Frame(const ImageLine& left, const ImageLine& right, const ImageLine& near_line) {
+    const auto v = intersect(left, right);
+    const auto nl = intersect(left, near_line), nr = intersect(right, near_line);
+    if (!v || !nl || !nr) return;
+    vp = *v;
+    mid = 0.5 * (*nl + *nr);
+    width = (*nr - *nl).norm();
+    d_near = (vp - mid).norm();
+    if (!(width > 1.0) || !(d_near > 1.0)) return;
+    axis = (vp - mid) / d_near;
+    across = (*nr - *nl) / width;
+    valid = true;
+  }
+  /// The scan line tau px up the axis: its crossings with both edges.
+  bool scan(const ImageLine& left, const ImageLine& right, double tau, Vector2d* pl, Vector2d* pr) const {
+    const Vector2d c = mid + tau * axis;
+    const auto a = cross(left, c, across), b = cross(right, c, across);
+    if (!a || !b) return false;
+    *pl = *a;
+    *pr = *b;
+    return (*pr - *pl).dot(across) > 1.0;
+  }
+};
+
+/// Grey levels from a to b, every 0.25 px (or 400 samples: a stripe of 3 %
+/// of the runway's width keeps a dozen).
+std::vector<double> profile(const GreySampler& s, const Vector2d& a, const Vector2d& b) {
+  const double len = (b - a).norm();
+  const int n = std::clamp(static_cast<int>(len / 0.25) + 1, 2, 400);
+  std::vector<double> g(static_cast<std::size_t>(n));
+  for (int k = 0; k < n; ++k) g[static_cast<std::size_t>(k)] = s(a + (b - a) * (static_cast<double>(k) / (n - 1)));
+  return g;
+}
+
+/// The side stripe of one edge on one scan line: the outer boundary of the
+/// first bright ridge inward from the hypothesised edge point `pe` (inward
+/// unit direction `in`), as a distance inward (px); NaN when none.
+double sideStripeInset(const GreySampler& s, const Vector2d& pe, const Vector2d& in, double width, double pavement,
+                       const MarkingOptions& o) {
+  const double outside = 2.0;
+  const Vector2d a = pe - outside * in, b = pe + (o.max_shoulder * width + 1.0) * in;
+  if (!s.inside(a) || !s.inside(b)) return std::nan("");
+  const std::vector<double> g = profile(s, a, b);
+  const double step = (b - a).norm() / static_cast<double>(g.size() - 1);
+  double low = g[0];
+  int low_at = 0;
+  for (int k = 1; k < static_cast<int>(g.size()); ++k) {
+    if (g[k] < low) {
+      low = g[k];
+      low_at = k;
+    }
+    if (g[k] - pavement >= o.contrast_dn && g[k] - low >= o.contrast_dn) {
+      int peak = k;
+      while (peak + 1 < static_cast<int>(g.size()) && g[peak + 1] >= g[peak]) ++peak;
+      const double at = steepestRise(g, low_at, peak);
+      if (at < 0.0) return std::nan("");
+      return at * step - outside;
+    }
+  }
+  return std::nan("");
+}
+
+/// Robust total-least-squares line through points (two rejection passes).
+std::optional<ImageLine> robustLine(std::vector<Vector2d> pts) {
+  if (pts.size() < 4) return std::nullopt;
+  ImageLine line = fitLine(pts, std::vector<double>(pts.size(), 1.0), 0.05);
+  for (int pass = 0; pass < 2; ++pass) {
+    const double limit = std::max(3.0 * line.rms_px, 0.5);
+    std::vector<Vector2d> keep;
+    for (const auto& p : pts)
+      if (std::abs(line.distance(p)) <= limit) keep.push_back(p);
+    if (keep.size() < 4) return std::nullopt;
+    if (keep.size() == pts.size()) break;
+    pts = std::move(keep);
+    line = fitLine(pts, std::vector<double>(pts.size(), 1.0), 0.05);
+  }
+  return line;
+}
+
+/// Bright runs on a scan line between the edges (lateral fractions 0.04 to
+/// 0.96): their centres and widths in px from the left end.
+struct Runs {
+  std::vector<double> centre, width;
+  double scanned = 0.0;
+};
+
+Runs brightRuns(const GreySampler& s, const Vector2d& pl, const Vector2d& pr, double contrast_dn) {
+  Runs r;
+  const Vector2d a = pl + 0.04 * (pr - pl), b = pl + 0.96 * (pr - pl);
+  if (!s.inside(a) || !s.inside(b)) return r;
+  const std::vector<double> g = profile(s, a, b);
+  const double step = (b - a).norm() / static_cast<double>(g.size() - 1);
+  r.scanned = (b - a).norm();
+  const double pave = percentile(g, 0.3);
+  const double thr = pave + std::max(contrast_dn, 0.5 * (percentile(g, 0.97) - pave));
+  int start = -1;
+  for (int k = 0; k <= static_cast<int>(g.size()); ++k) {
+    const bool bright = k < static_cast<int>(g.size()) && g[k] > thr;
+    if (bright && start < 0) start = k;
+    if (!bright && start >= 0) {
+      r.centre.push_back(0.5 * (start + k - 1) * step);
+      r.width.push_back((k - start) * step);
+      start = -1;
+    }
+  }
+  return r;
+}
+
+/// Whether runs look like threshold stripes: 4 to 20 of similar width,
+/// evenly spaced (one double space, the centre's, allowed) and spread over
+/// most of the width.
+bool stripeLike(const Runs& r) {
+  const std::size_t n = r.centre.size();
+  if (n < 4 || n > 20) return false;
+  const auto [wmin, wmax] = std::minmax_element(r.width.begin(), r.width.end());
+  if (*wmin < 0.5 || *wmax > 3.0 * *wmin + 0.5) return false;
+  std::vector<double> gaps;
+  for (std::size_t i = 1; i < n; ++i) gaps.push_back(r.centre[i] - r.centre[i - 1]);
+  const double g = percentile(gaps, 0.5);
+  int wide = 0;
+  for (double x : gaps) {
+    if (x >= 0.6 * g && x <= 1.6 * g) continue;
+    if (x > 1.6 * g && x <= 3.2 * g && ++wide <= 1) continue;
+    return false;
+  }
+  double bright = 0.0;
+  for (double w : r.width) bright += w;
+  if (bright < 0.15 * r.scanned || bright > 0.75 * r.scanned) return false;
+  return r.centre.back() - r.centre.front() >= 0.6 * r.scanned;
+}
+
+/// The threshold stripes on the scan lines parallel to the near line, from
+/// 2 px below it up to 70 % of the way to the vanishing point (a blast pad or
+/// a displaced threshold up to 2.3 times as long as the range to the near line): the band's ends, the threshold by the cross-ratio,
+/// its offset from the near line (ev's stripe fields) and the threshold line
+/// itself. False when the runway is too narrow or no band is found.
+bool thresholdStripes(const GreySampler& s, const ImageLine& left, const ImageLine& right,
+                      const ImageLine& near_line, double tau_limit, const MarkingOptions& o, MarkingEvidence& ev,
+                      ImageLine* threshold_line) {
+  const Frame f(left, right, near_line);
+  if (!f.valid || f.width < o.stripes_min_width_px) return false;
+  ev.stripes_searched = true;
+  ev.stripes_found = false;
+  const double tau_max = std::min(tau_limit, f.d_near * 0.7);
+  // The band spans some 0.1 to 0.3 near widths up the axis from 0.5 km in;
+  // a 160th of the width keeps three scan lines in the shortest.
+  const double dtau = std::max(0.5, f.width / 160.0);
+  // The first band of at least three consecutive stripe-like scan lines.
+  double tau_a = std::nan(""), tau_b = std::nan("");
+  int run = 0;
+  for (double tau = -2.0; tau <= tau_max; tau += dtau) {
+    Vector2d pl, pr;
+    const bool stripes = f.scan(left, right, tau, &pl, &pr) && stripeLike(brightRuns(s, pl, pr, o.contrast_dn));
+    if (stripes) {
+      if (run == 0) tau_a = tau;
+      tau_b = tau;
+      ++run;
+    } else if (run >= 3) {
+      break;
+    } else {
+      run = 0;
+    }
+  }
+  if (run < 3) return false;
+  // The stripes' lateral fractions (on every scan line the same: each is on
+  // a line through the vanishing point), from the band's middle scan line;
+  // a run still bright just below the band (a side stripe, paint along the
+  // runway) is not a threshold stripe.
+  std::vector<double> on_fraction;
+  {
+    Vector2d pl = Vector2d::Zero(), pr = Vector2d::Zero(), ql = Vector2d::Zero(), qr = Vector2d::Zero();
+    f.scan(left, right, 0.5 * (tau_a + tau_b), &pl, &pr);
+    const Runs middle = brightRuns(s, pl, pr, o.contrast_dn);
+    const double probe = tau_a - 0.15 * (tau_b - tau_a) - 0.5;
+    if (!f.scan(left, right, probe, &ql, &qr)) return false;
+    std::vector<double> a(middle.centre.size());
+    for (std::size_t i = 0; i < a.size(); ++i) a[i] = 0.04 + 0.92 * middle.centre[i] / middle.scanned;
+    auto probe_at = [&](double fraction) { return s(ql + fraction * (qr - ql)); };
+    for (std::size_t i = 0; i < a.size(); ++i) {
+      // Against the probe line's own level in the gaps beside the run.
+      double gap = 0.0;
+      int gaps = 0;
+      if (i > 0) gap += probe_at(0.5 * (a[i - 1] + a[i])), ++gaps;
+      if (i + 1 < a.size()) gap += probe_at(0.5 * (a[i] + a[i + 1])), ++gaps;
+      if (gaps == 0 || probe_at(a[i]) - gap / gaps < o.contrast_dn) on_fraction.push_back(a[i]);
+    }
+  }
+  if (on_fraction.size() < 4) return false;
+  ev.stripe_count = static_cast<int>(on_fraction.size());
+  // The threshold at lateral fractions [from, to) of the stripes: their mean
+  // brightness above that of the gaps between them crosses half its value
+  // at the band's ends (sub-pixel); the cross-ratio of the ends and the
+  // vanishing point gives the threshold (tau), with its sigma.
+  struct Crossing {
+    double tau6, tau36, tau0, sigma, fraction;
+  };
+  auto locate = [&](std::size_t from, std::size_t to) -> std::optional<Crossing> {
+    auto energy = [&](double tau) {
+      Vector2d pl, pr;
+      if (!f.scan(left, right, tau, &pl, &pr)) return 0.0;
+      double on = 0.0, off = 0.0;
+      for (std::size_t i = from; i < to; ++i) {
+        on += s(pl + on_fraction[i] * (pr - pl));
+        if (i + 1 < to) off += s(pl + 0.5 * (on_fraction[i] + on_fraction[i + 1]) * (pr - pl));
+      }
+      return on / static_cast<double>(to - from) - off / static_cast<double>(to - from - 1);
+    };
+    const double mid_tau = 0.5 * (tau_a + tau_b);
+    const double e_mid = energy(mid_tau);
+    if (!(e_mid > o.contrast_dn)) return std::nullopt;
+    const double walk = std::max(3.0, tau_b - tau_a);
+    auto halfCrossing = [&](double dir) {
+      double prev_t = mid_tau, prev_e = e_mid;
+      for (double t = mid_tau + 0.1 * dir; std::abs(t - mid_tau) <= walk; t += 0.1 * dir) {
+        const double e = energy(t);
+        if (e < 0.5 * e_mid) return prev_t + (t - prev_t) * (prev_e - 0.5 * e_mid) / std::max(1e-9, prev_e - e);
+        prev_t = t;
+        prev_e = e;
+      }
+      return std::nan("");
+    };
+    Crossing c;
+    c.tau6 = halfCrossing(-1.0);
+    c.tau36 = halfCrossing(1.0);
+    if (!std::isfinite(c.tau6) || !std::isfinite(c.tau36) || !(c.tau36 - c.tau6 > 1.0)) return std::nullopt;
+    // Cross-ratio: d(s) = C / (A + s) from the vanishing point; s = 6 m and
+    // 36 m at the band's ends give C and A, and the threshold d(0) = C / A.
+    auto threshold = [&](double t6, double t36) {
+      const double d6 = f.d_near - t6, d36 = f.d_near - t36;
+      const double cc = 30.0 / (1.0 / d36 - 1.0 / d6);
+      const double aa = cc / d6 - 6.0;
+      return aa > 0.0 ? f.d_near - cc / aa : std::nan("");
+    };
+    c.tau0 = threshold(c.tau6, c.tau36);
+    if (!std::isfinite(c.tau0)) return std::nullopt;
+    // Each band end located to about 0.2 px (a half-level crossing of a
+    // blurred step, walked in 0.1 px and interpolated), more stripes better.
+    const double end_sigma = 0.2 * std::sqrt(6.0 / static_cast<double>(to - from));
+    const double h = 0.05;
+    const double g6 = (threshold(c.tau6 + h, c.tau36) - c.tau0) / h;
+    const double g36 = (threshold(c.tau6, c.tau36 + h) - c.tau0) / h;
+    c.sigma = end_sigma * std::hypot(g6, g36);
+    c.fraction = 0.0;
+    for (std::size_t i = from; i < to; ++i) c.fraction += on_fraction[i] / static_cast<double>(to - from);
+    return c;
+  };
+  const std::size_t n = on_fraction.size(), half = n / 2;
+  const auto all = locate(0, n), l = locate(0, half), r = locate(n - half, n);
+  if (!all || !l || !r) return false;
+  ev.stripes_found = true;
+  ev.stripes_start_px = all->tau6;
+  ev.stripes_end_px = all->tau36;
+  ev.threshold_shift_px = all->tau0;
+  ev.threshold_sigma_px = all->sigma;
+  // The threshold line: parallel to the near line (transverse lines a few
+  // tens of metres apart are parallel in the image to a few 1e-4 rad on
+  // approach: their vanishing point is off the image by the cotangent of the
+  // yaw) through the stripes' threshold at the axis, unless the two halves'
+  // thresholds disagree beyond their errors: then through both.
+  ImageLine line = near_line;
+  line.centroid = f.mid + all->tau0 * f.axis;
+  const double cos_n = std::abs(near_line.normal().dot(f.axis));
+  line.var_offset_px2 = std::pow(all->sigma * cos_n, 2);
+  if (std::abs(l->tau0 - r->tau0) > 3.0 * std::hypot(l->sigma, r->sigma)) {
+    Vector2d pl, pr, ql, qr;
+    if (!f.scan(left, right, l->tau0, &pl, &pr) || !f.scan(left, right, r->tau0, &ql, &qr)) return false;
+    const Vector2d a = pl + l->fraction * (pr - pl), b = ql + r->fraction * (qr - ql);
+    const double length = (b - a).norm();
+    if (!(length > 2.0)) return false;
+    line.centroid = 0.5 * (a + b);
+    line.direction = (b - a) / length;
+    const double var_l = std::pow(l->sigma * cos_n, 2), var_r = std::pow(r->sigma * cos_n, 2);
+    line.var_offset_px2 = 0.25 * (var_l + var_r);
+    line.var_theta_rad2 = (var_l + var_r) / (length * length);
+    ev.stripes_rotated = true;
+  }
+  *threshold_line = line;
+  return true;
+}
+
+/// Moves the near line onto the threshold line the stripes give when the two
+/// disagree, at the runway's axis, by more than their uncertainties allow.
+bool moveToStripes(const ImageLine& left, const ImageLine& right, ImageLine& near_line, const ImageLine& stripes,
+                   const MarkingEvidence& ev) {
+  const Frame f(left, right, near_line);
+  if (!f.valid || !ev.stripes_found) return false;
+  const double cos_n = std::abs(near_line.normal().dot(f.axis));
+  const double near_sigma = std::sqrt(near_line.perpendicularVariance(f.mid)) / std::max(0.05, cos_n);
+  const double tolerance = 3.0 * std::hypot(ev.threshold_sigma_px, near_sigma) + 0.5;
+  if (!(std::abs(ev.threshold_shift_px) > tolerance)) return false;
+  near_line = stripes;
+  return true;
+}
+
+/// Smallest inset (px, across the edge) of the side stripe that moves an edge.
+constexpr double kMinInsetPx = 0.3;
+
+/// The side stripes on scan lines parallel to `reference` at tau in
+/// [tau_from, tau_to] (px up the axis from it); edges moved onto them where
+/// they lie inside by more than the lines' uncertainties allow.
+void sideStripes(const GreySampler& s, ImageLine& left, ImageLine& right, const ImageLine& reference,
+                 double tau_from, double tau_to, const MarkingOptions& o, MarkingEvidence& ev) {
+  const Frame f(left, right, reference);
+  if (!f.valid) return;
+  // Scan lines every px whose both ends are in the image, at most 60.
+  std::vector<double> taus;
+  const double dir = tau_to >= tau_from ? 1.0 : -1.0;
+  for (double tau = tau_from; dir * (tau_to - tau) >= 0.0; tau += dir) {
+    Vector2d pl, pr;
+    if (f.scan(left, right, tau, &pl, &pr) && (pr - pl).norm() >= 8.0 && s.inside(pl) && s.inside(pr))
+      taus.push_back(tau);
+  }
+  if (taus.size() > 60) {
+    std::vector<double> kept;
+    for (int i = 0; i < 60; ++i) kept.push_back(taus[static_cast<std::size_t>(i * (taus.size() - 1) / 59)]);
+    taus = std::move(kept);
+  }
+  std::vector<Vector2d> pts[2];
+  std::vector<double> inset_fraction[2];
+  Vector2d inward[2] = {left.normal(), right.normal()};
+  if (inward[0].dot(f.across) < 0.0) inward[0] = -inward[0];
+  if (inward[1].dot(f.across) > 0.0) inward[1] = -inward[1];
+  for (const double tau : taus) {
+    Vector2d pl = Vector2d::Zero(), pr = Vector2d::Zero();
+    f.scan(left, right, tau, &pl, &pr);
+    const double w = (pr - pl).norm();
+    const double pavement = percentile(profile(s, pl + 0.05 * (pr - pl), pl + 0.95 * (pr - pl)), 0.3);
+    for (int e = 0; e < 2; ++e) {
+      const Vector2d& pe = e == 0 ? pl : pr;
+      // Across the edge, inwards (an edge seen from the runway is nearly
+      // along the scan lines); w_n: the runway's width in that direction.
+      const Vector2d in = inward[e];
+      const double w_n = w * std::abs(in.dot(f.across));
+      // Only scan lines whose profile is in the image count as tried.
+      if (w_n < 4.0 || !s.inside(pe - 2.0 * in) || !s.inside(pe + (o.max_shoulder * w_n + 1.0) * in)) continue;
+      ++ev.edge_scans[e];
+      const double inset = sideStripeInset(s, pe, in, w_n, pavement, o);
+      if (!std::isfinite(inset)) continue;
+      ++ev.edge_found[e];
+      pts[e].push_back(pe + inset * in);
+      inset_fraction[e].push_back(inset / w_n);
+    }
+  }
+  for (int e = 0; e < 2; ++e) {
+    ImageLine& edge = e == 0 ? left : right;
+    // A quarter of the scan lines at least: those over a blast pad or
+    // past the side stripes' resolution find none.
+    if (ev.edge_found[e] < std::max(6, ev.edge_scans[e] / 4)) continue;
+    // A shoulder's inset is the same fraction of the width on every scan
+    // line (both lines run to the vanishing point): points far from the
+    // median fraction are other paint (a blast pad's chevrons, a taxiway's
+    // lines) and do not enter the fit.
+    const double median = percentile(inset_fraction[e], 0.5);
+    std::vector<double> deviation;
+    for (double x : inset_fraction[e]) deviation.push_back(std::abs(x - median));
+    const double limit = std::max(3.0 * 1.4826 * percentile(deviation, 0.5), 0.01);
+    std::vector<Vector2d> kept;
+    for (std::size_t i = 0; i < pts[e].size(); ++i)
+      if (deviation[i] <= limit) kept.push_back(pts[e][i]);
+    if (static_cast<int>(kept.size()) < std::max(6, ev.edge_scans[e] / 4)) continue;
+    ev.edge_inset_px[e] = median * f.width * std::abs(inward[e].dot(f.across));
+    const auto fitted = robustLine(std::move(kept));
+    if (!fitted) continue;
+    // Compare where the corner is: the marking line's inset against both
+    // lines' uncertainties there.
+    const auto old_corner = intersect(edge, reference), new_corner = intersect(*fitted, reference);
+    if (!old_corner || !new_corner) continue;
+    const double inset = (*new_corner - *old_corner).dot(inward[e]);
+    const double sigma =
+        std::sqrt(edge.perpendicularVariance(*old_corner) + fitted->perpendicularVariance(*new_corner));
+    // The floor: on an unshouldered runway the stripe's outer boundary lies
+    // within about half a pixel outside the pavement's outline (measured on
+    // the LFBO frames: -0.2 to -0.7 px on approach, 0 on the runway).
+    if (inset > std::max(kMinInsetPx, 3.0 * sigma) && ev.edge_inset_px[e] > kMinInsetPx) {
+      ImageLine moved = *fitted;
+      if (moved.direction.dot(edge.direction) < 0.0) moved.direction = -moved.direction;
+      edge = moved;
+      ev.edge_moved[e] = true;
+    }
+  }
+}
+
+}  // namespace
+
+std::string MarkingEvidence::summary() const {
+  char buf[320];
+  std::snprintf(buf, sizeof buf,
+                "side stripes %d/%d left, %d/%d right (inset %.2f / %.2f px%s%s); threshold stripes %s%s "
+                "(%d, shift %.2f +- %.2f px%s)",
+                edge_found[0], edge_scans[0], edge_found[1], edge_scans[1], edge_inset_px[0], edge_inset_px[1],
+                edge_moved[0] ? ", left moved" : "", edge_moved[1] ? ", right moved" : "",
+                stripes_searched ? "" : "not sought, ", stripes_found ? "found" : "not found", stripe_count,
+                threshold_shift_px, threshold_sigma_px, near_moved ? ", near line moved" : "");
+  return buf;
+}
+
+MarkingEvidence verifyMarkings(const cv::Mat& grey, int offset_u, int offset_v, ImageLine& left, ImageLine& right,
+                               ImageLine* near_line, const ImageLine* far_line, const MarkingOptions& o) {
+  MarkingEvidence ev;
+  ev.edge_inset_px[0] = ev.edge_inset_px[1] = std::nan("");
+  if (grey.empty() || grey.type() != CV_32F || (!near_line && !far_line)) return ev;
+  const GreySampler s{grey, cv::Point(offset_u, offset_v)};
+  if (!near_line) {
+    // Past the threshold: the side stripes from the far line down to the
+    // image's bottom (the far end's threshold stripes, seen at a grazing
+    // angle, are not sought).
+    const Frame f(left, right, *far_line);
+    if (!f.valid || !(f.axis.y() < -1e-6)) return ev;
+    const double bottom = offset_v + grey.rows - 1.0;
+    sideStripes(s, left, right, *far_line, -1.0, (bottom - f.mid.y()) / f.axis.y(), o, ev);
+    return ev;
+  }
+  // Up the axis to the far line, or to where the runway is 8 px wide.
+  auto tauTop = [&] {
+    const Frame f(left, right, *near_line);
+    if (!f.valid) return 0.0;
+    double top = f.d_near * (1.0 - std::min(1.0, 8.0 / f.width));
+    if (far_line)
+      if (const auto x = cross(*far_line, f.mid, f.axis)) top = std::min(top, (*x - f.mid).dot(f.axis) - 1.0);
+    return top;
+  };
+  // The threshold stripes on the hypothesis' edges (shoulders included,
+  // which the stripes' spread tolerates), the near line moved onto them; then
+  // the side stripes above it (a blast pad has none), the edges moved onto
+  // them; and, an edge moved, the stripes again between the runway's own
+  // edges (their lateral fractions change).
+  ImageLine stripes;
+  for (int round = 0; round < 2; ++round) {
+    MarkingEvidence trial = ev;
+    if (thresholdStripes(s, left, right, *near_line, tauTop(), o, trial, &stripes)) {
+      const bool was_moved = ev.near_moved;
+      // Once moved, the near line follows the stripes' latest measurement.
+      const bool moved = was_moved ? (*near_line = stripes, true) : moveToStripes(left, right, *near_line, stripes, trial);
+      ev = trial;
+      ev.near_moved = was_moved || moved;
+    } else if (round == 0) {
+      ev.stripes_searched = trial.stripes_searched;
+    }
+    if (round == 1) break;
+    const bool edges_before[2] = {ev.edge_moved[0], ev.edge_moved[1]};
+    ev.edge_scans[0] = ev.edge_scans[1] = ev.edge_found[0] = ev.edge_found[1] = 0;
+    sideStripes(s, left, right, *near_line, 1.0, tauTop(), o, ev);
+    if (ev.edge_moved[0] == edges_before[0] && ev.edge_moved[1] == edges_before[1]) break;
+  }
+  return ev;
+}
+
+}  // namespace hybridnav::vision
