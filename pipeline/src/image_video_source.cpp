@@ -146,7 +146,8 @@ void ImageVideoSource::renderLoop() {
       frame.pose = cameraPose(state, frame_l_, spec_.camera.mount);
       frame.pose.position_l -= survey_l;
       frame.pose.C_c2l = frame.pose.C_c2l * R_bore.transpose();  // the real camera's axes
-      frame.truth = render::projectLandmarks(spec_.camera.intrinsics, frame.pose, corners_l_, scene_.get());
+      frame.truth = render::projectLandmarks(spec_.camera.intrinsics, frame.pose, corners_l_, scene_.get(),
+                                               config_.render.conditions.occluder);
       bool in_view = false;
       for (const auto& p : frame.truth) in_view = in_view || (p.visible && p.range_m <= spec_.max_range_m);
       if (in_view) {

@@ -4,6 +4,14 @@
 #include <cmath>
 #include <stdexcept>
 
+#include <vtkImageData.h>
+#include <vtkJPEGReader.h>
+#include <vtkJPEGWriter.h>
+#include <vtkNew.h>
+#include <vtkUnsignedCharArray.h>
+
+#include <cstring>
+
 #include "hybridnav/render/renderer.hpp"
 
 namespace hybridnav::render {
@@ -86,7 +94,73 @@ void blurPlane(std::vector<float>& plane, int width, int height, double sigma_px
     }
 }
 
+/// Encodes the frame as a baseline JPEG of the given quality and decodes it
+/// back (VTK's libjpeg; rows written top down, as a camera's encoder does, so
+/// the 8x8 block grid starts at the top-left pixel).
+void jpegRoundTrip(RgbImage& image, int quality) {
+  const int w = image.width, h = image.height;
+  const std::size_t row = static_cast<std::size_t>(w) * 3;
+  vtkNew<vtkImageData> frame;
+  frame->SetDimensions(w, h, 1);
+  frame->AllocateScalars(VTK_UNSIGNED_CHAR, 3);
+  auto* pixels = static_cast<std::uint8_t*>(frame->GetScalarPointer());
+  for (int y = 0; y < h; ++y)  // VTK rows run bottom up; the writer writes the top row first
+    std::memcpy(pixels + static_cast<std::size_t>(h - 1 - y) * row, image.rgb.data() + static_cast<std::size_t>(y) * row,
+                row);
+  vtkNew<vtkJPEGWriter> writer;
+  writer->SetInputData(frame);
+  writer->SetQuality(quality);
+  writer->ProgressiveOff();
+  writer->WriteToMemoryOn();
+  writer->Write();
+  vtkUnsignedCharArray* encoded = writer->GetResult();
+  if (encoded == nullptr || encoded->GetNumberOfValues() == 0)
+    throw std::runtime_error("JPEG compression of a frame failed");
+  vtkNew<vtkJPEGReader> reader;
+  reader->SetMemoryBuffer(encoded->GetPointer(0));
+  reader->SetMemoryBufferLength(static_cast<vtkIdType>(encoded->GetNumberOfValues()));
+  reader->Update();
+  vtkImageData* decoded = reader->GetOutput();
+  int dims[3] = {0, 0, 0};
+  decoded->GetDimensions(dims);
+  if (dims[0] != w || dims[1] != h || decoded->GetNumberOfScalarComponents() != 3)
+    throw std::runtime_error("JPEG decompression of a frame failed");
+  const auto* back = static_cast<const std::uint8_t*>(decoded->GetScalarPointer());
+  for (int y = 0; y < h; ++y)
+    std::memcpy(image.rgb.data() + static_cast<std::size_t>(y) * row, back + static_cast<std::size_t>(h - 1 - y) * row,
+                row);
+}
+
 }  // namespace
+
+std::optional<OccluderKind> parseOccluder(const std::string& text) {
+  if (text == "none") return OccluderKind::None;
+  if (text == "glare_shield") return OccluderKind::GlareShield;
+  if (text == "frame") return OccluderKind::Frame;
+  return std::nullopt;
+}
+
+const char* occluderName(OccluderKind kind) {
+  switch (kind) {
+    case OccluderKind::GlareShield: return "glare_shield";
+    case OccluderKind::Frame: return "frame";
+    case OccluderKind::None: break;
+  }
+  return "none";
+}
+
+double Occluder::coverage(double u_px, double v_px, int width, int height) const {
+  if (kind == OccluderKind::None) return 0.0;
+  const double edge = std::max(1.0, edge_fraction * height);
+  // Linear ramp across each edge, 0.5 on the edge itself (pixel edges at -0.5 and size - 0.5).
+  auto beyond = [edge](double inside_by_px) { return std::clamp(inside_by_px / edge + 0.5, 0.0, 1.0); };
+  double covered = beyond(v_px + 0.5 - (1.0 - glare_shield_fraction) * height);
+  if (kind == OccluderKind::Frame) {
+    const double pillar = pillar_fraction * width;
+    covered = std::max({covered, beyond(pillar - (u_px + 0.5)), beyond((u_px + 0.5) - (width - pillar))});
+  }
+  return covered;
+}
 
 std::optional<double> parseVisibility(const std::string& text) {
   if (text == "clear") return std::numeric_limits<double>::infinity();
@@ -119,6 +193,12 @@ void Conditions::validate() const {
   if (!(exposure_ev >= -8.0 && exposure_ev <= 8.0)) fail("exposure_ev", exposure_ev, "[-8, 8] stops");
   if (!(blur_sigma_px >= 0.0 && blur_sigma_px <= 20.0)) fail("blur_sigma_px", blur_sigma_px, "[0, 20] px");
   if (!(noise_sigma_dn >= 0.0 && noise_sigma_dn <= 100.0)) fail("noise_sigma_dn", noise_sigma_dn, "[0, 100] DN");
+  for (float gain : {white_balance.r, white_balance.g, white_balance.b})
+    if (!(gain >= 0.5f && gain <= 2.0f)) fail("white_balance", gain, "gains in [0.5, 2]");
+  if (!(vignetting >= 0.0 && vignetting <= 0.95)) fail("vignetting", vignetting, "[0, 0.95]");
+  if (!(jpeg_quality >= 0 && jpeg_quality <= 100)) fail("jpeg_quality", jpeg_quality, "0 (none) or 1 to 100");
+  for (double fraction : {occluder.glare_shield_fraction, occluder.pillar_fraction, occluder.edge_fraction})
+    if (!(fraction >= 0.0 && fraction <= 0.5)) fail("occluder fractions", fraction, "[0, 0.5] of the image");
 }
 
 void applyFog(RgbImage& image, const std::vector<float>& range_m, const Conditions& conditions) {
@@ -137,33 +217,73 @@ void applyFog(RgbImage& image, const std::vector<float>& range_m, const Conditio
 }
 
 void applySensorEffects(RgbImage& image, const Conditions& conditions, std::uint64_t frame) {
-  if (conditions.exposure_ev == 0.0 && conditions.blur_sigma_px == 0.0 && conditions.noise_sigma_dn == 0.0) return;
+  if (conditions.cameraIsIdentity()) return;
   const int w = image.width, h = image.height;
   const std::size_t count = static_cast<std::size_t>(w) * static_cast<std::size_t>(h);
-  const float gain = static_cast<float>(std::exp2(conditions.exposure_ev));
-  std::vector<float> plane(count);
-  std::vector<float> out(count * 3);
-  for (int c = 0; c < 3; ++c) {
-    const auto channel = static_cast<std::size_t>(c);
-    // The optics spread the light before the sensor applies its gain and saturates.
-    for (std::size_t i = 0; i < count; ++i) plane[i] = static_cast<float>(image.rgb[3 * i + channel]);
-    if (conditions.blur_sigma_px > 0.0) blurPlane(plane, w, h, conditions.blur_sigma_px);
-    for (std::size_t i = 0; i < count; ++i) out[3 * i + channel] = std::min(255.0f, gain * plane[i]);
-  }
-  // Noise per pixel and channel in pixel order, so a frame's draws do not depend on the blur.
-  if (conditions.noise_sigma_dn > 0.0) {
-    const std::vector<float>& quantile = normalQuantiles();
-    const float sigma = static_cast<float>(conditions.noise_sigma_dn);
-    // SplitMix64 (Steele et al. 2014) on the stream's own counter: four 16-bit draws per output.
-    std::uint64_t counter = splitmix64(conditions.noise_seed ^ splitmix64(frame));
-    for (std::size_t i = 0; i < out.size(); i += 4) {
-      const std::uint64_t bits = splitmix64(counter);
-      counter += 0x9E3779B97F4A7C15ULL;
-      for (std::size_t k = 0; k < 4 && i + k < out.size(); ++k)
-        out[i + k] += sigma * quantile[static_cast<std::size_t>((bits >> (16 * k)) & 0xFFFFU)];
+  const bool occluded = conditions.occluder.kind != OccluderKind::None;
+  const bool float_stage = occluded || conditions.vignetting > 0.0 || conditions.blur_sigma_px > 0.0 ||
+                           conditions.exposure_ev != 0.0 || conditions.white_balance.r != 1.0f ||
+                           conditions.white_balance.g != 1.0f || conditions.white_balance.b != 1.0f ||
+                           conditions.noise_sigma_dn > 0.0;
+  if (float_stage) {
+    // Per pixel: the share of the occluder's light, and the lens' transmission.
+    std::vector<float> occluder_share, transmission;
+    if (occluded) {
+      occluder_share.resize(count);
+      for (int v = 0; v < h; ++v)
+        for (int u = 0; u < w; ++u)
+          occluder_share[static_cast<std::size_t>(v) * static_cast<std::size_t>(w) + static_cast<std::size_t>(u)] =
+              static_cast<float>(conditions.occluder.coverage(u, v, w, h));
     }
+    if (conditions.vignetting > 0.0) {
+      // cos^4 law with tan^2 of the corner ray's angle k: 1 / (1 + k)^2 = 1 - strength.
+      const double k = 1.0 / std::sqrt(1.0 - conditions.vignetting) - 1.0;
+      const double cu = 0.5 * (w - 1), cv = 0.5 * (h - 1), corner2 = cu * cu + cv * cv;
+      transmission.resize(count);
+      for (int v = 0; v < h; ++v)
+        for (int u = 0; u < w; ++u) {
+          const double r2 = ((u - cu) * (u - cu) + (v - cv) * (v - cv)) / std::max(corner2, 1.0);
+          const double falloff = 1.0 + k * r2;
+          transmission[static_cast<std::size_t>(v) * static_cast<std::size_t>(w) + static_cast<std::size_t>(u)] =
+              static_cast<float>(1.0 / (falloff * falloff));
+        }
+    }
+    const float exposure = static_cast<float>(std::exp2(conditions.exposure_ev));
+    const float balance[3] = {conditions.white_balance.r, conditions.white_balance.g, conditions.white_balance.b};
+    const float occluder_dn[3] = {255.0f * conditions.occluder.color.r, 255.0f * conditions.occluder.color.g,
+                                  255.0f * conditions.occluder.color.b};
+    std::vector<float> plane(count);
+    std::vector<float> out(count * 3);
+    for (int c = 0; c < 3; ++c) {
+      const auto channel = static_cast<std::size_t>(c);
+      for (std::size_t i = 0; i < count; ++i) plane[i] = static_cast<float>(image.rgb[3 * i + channel]);
+      // The cockpit in front of the lens, then the lens' falloff and spread, then
+      // the sensor's gain and saturation.
+      if (occluded)
+        for (std::size_t i = 0; i < count; ++i)
+          plane[i] += occluder_share[i] * (occluder_dn[c] - plane[i]);
+      if (!transmission.empty())
+        for (std::size_t i = 0; i < count; ++i) plane[i] *= transmission[i];
+      if (conditions.blur_sigma_px > 0.0) blurPlane(plane, w, h, conditions.blur_sigma_px);
+      const float gain = exposure * balance[c];  // times 1 is exact: no white balance, no change
+      for (std::size_t i = 0; i < count; ++i) out[3 * i + channel] = std::min(255.0f, gain * plane[i]);
+    }
+    // Noise per pixel and channel in pixel order, so a frame's draws do not depend on the blur.
+    if (conditions.noise_sigma_dn > 0.0) {
+      const std::vector<float>& quantile = normalQuantiles();
+      const float sigma = static_cast<float>(conditions.noise_sigma_dn);
+      // SplitMix64 (Steele et al. 2014) on the stream's own counter: four 16-bit draws per output.
+      std::uint64_t counter = splitmix64(conditions.noise_seed ^ splitmix64(frame));
+      for (std::size_t i = 0; i < out.size(); i += 4) {
+        const std::uint64_t bits = splitmix64(counter);
+        counter += 0x9E3779B97F4A7C15ULL;
+        for (std::size_t k = 0; k < 4 && i + k < out.size(); ++k)
+          out[i + k] += sigma * quantile[static_cast<std::size_t>((bits >> (16 * k)) & 0xFFFFU)];
+      }
+    }
+    for (std::size_t i = 0; i < out.size(); ++i) image.rgb[i] = toByte(out[i]);
   }
-  for (std::size_t i = 0; i < out.size(); ++i) image.rgb[i] = toByte(out[i]);
+  if (conditions.jpeg_quality > 0) jpegRoundTrip(image, conditions.jpeg_quality);
 }
 
 }  // namespace hybridnav::render

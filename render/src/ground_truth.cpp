@@ -51,7 +51,8 @@ bool occludedBy(const Scene& scene, const Eigen::Vector3d& from, const Eigen::Ve
 
 std::vector<LandmarkProjection> projectLandmarks(const geometry::CameraIntrinsics& intrinsics,
                                                  const geometry::CameraPose& pose,
-                                                 const std::vector<Landmark>& landmarks, const Scene* scene) {
+                                                 const std::vector<Landmark>& landmarks, const Scene* scene,
+                                                 const Occluder& occluder) {
   std::vector<LandmarkProjection> out;
   out.reserve(landmarks.size());
   for (const auto& landmark : landmarks) {
@@ -70,7 +71,9 @@ std::vector<LandmarkProjection> projectLandmarks(const geometry::CameraIntrinsic
                              std::abs(ideal.y() - intrinsics.cy) < intrinsics.height + margin;
       p.in_image = plausible && intrinsics.contains(p.uv);
     }
-    p.occluded = scene != nullptr && p.in_front && p.in_image && occludedBy(*scene, pose.position_l, landmark.point_l);
+    p.occluded = p.in_front && p.in_image &&
+                 (occluder.hides(p.uv.x(), p.uv.y(), intrinsics.width, intrinsics.height) ||
+                  (scene != nullptr && occludedBy(*scene, pose.position_l, landmark.point_l)));
     p.visible = p.in_front && p.in_image && !p.occluded;
     out.push_back(p);
   }

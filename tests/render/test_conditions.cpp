@@ -171,11 +171,19 @@ TEST_CASE("fog: the far end of the runway fades, the near end keeps its contrast
   CHECK(stddevAround(fog, corners[3].uv, 4) < 1.0);
 }
 
-TEST_CASE("noise has the configured sigma, is seeded, and differs per frame", "[render][conditions]") {
+namespace {
+/// A frame of one grey level.
+render::RgbImage flatImage(int width, int height, std::uint8_t level) {
   render::RgbImage flat;
-  flat.width = 400;
-  flat.height = 300;
-  flat.rgb.assign(static_cast<std::size_t>(flat.width * flat.height * 3), 128);
+  flat.width = width;
+  flat.height = height;
+  flat.rgb.assign(static_cast<std::size_t>(width * height * 3), level);
+  return flat;
+}
+}  // namespace
+
+TEST_CASE("noise has the configured sigma, is seeded, and differs per frame", "[render][conditions]") {
+  const render::RgbImage flat = flatImage(400, 300, 128);
   render::Conditions c;
   c.noise_sigma_dn = 4.0;
   c.noise_seed = 42;
@@ -245,4 +253,175 @@ TEST_CASE("default conditions leave frames unchanged", "[render][conditions]") {
   render::applyFog(c, {}, defaults);
   CHECK(a.rgb == b.rgb);
   CHECK(a.rgb == c.rgb);
+}
+
+namespace {
+
+/// A mid-grey frame with a bright square in the middle (edges for the codec).
+render::RgbImage testFrame(int width = 320, int height = 240) {
+  render::RgbImage image;
+  image.width = width;
+  image.height = height;
+  image.rgb.resize(static_cast<std::size_t>(width * height * 3));
+  for (int v = 0; v < height; ++v)
+    for (int u = 0; u < width; ++u)
+      for (int ch = 0; ch < 3; ++ch) {
+        const bool square = std::abs(u - width / 2) < width / 5 && std::abs(v - height / 2) < height / 5;
+        image.rgb[static_cast<std::size_t>((v * width + u) * 3 + ch)] =
+            static_cast<std::uint8_t>(square ? 200 : 100 + 10 * ch);
+      }
+  return image;
+}
+
+double channelMean(const render::RgbImage& image, int channel) {
+  double sum = 0.0;
+  for (std::size_t i = static_cast<std::size_t>(channel); i < image.rgb.size(); i += 3) sum += image.rgb[i];
+  return sum / static_cast<double>(image.rgb.size() / 3);
+}
+
+}  // namespace
+
+TEST_CASE("white balance scales each channel by its gain; unit gains change nothing", "[render][conditions]") {
+  const render::RgbImage frame = testFrame();
+  render::Conditions c;
+  render::RgbImage unchanged = frame;
+  c.white_balance = {1.0f, 1.0f, 1.0f};
+  render::applySensorEffects(unchanged, c, 0);
+  CHECK(unchanged.rgb == frame.rgb);
+  c.white_balance = {1.1f, 1.0f, 0.9f};
+  render::RgbImage balanced = frame;
+  render::applySensorEffects(balanced, c, 0);
+  CHECK(balanced.rgb != frame.rgb);
+  CHECK(balanced.pixel(5, 5)[0] == 110);  // 100 * 1.1
+  CHECK(balanced.pixel(5, 5)[1] == 110);  // 110 * 1.0
+  CHECK(balanced.pixel(5, 5)[2] == 108);  // 120 * 0.9
+  CHECK(channelMean(balanced, 1) == Approx(channelMean(frame, 1)));
+}
+
+TEST_CASE("vignetting: the corners lose the given fraction, the centre nothing, by the cos^4 law",
+          "[render][conditions]") {
+  const render::RgbImage flat = flatImage(401, 301, 200);
+  render::Conditions c;
+  c.vignetting = 0.4;
+  render::RgbImage vignetted = flat;
+  render::applySensorEffects(vignetted, c, 0);
+  CHECK(vignetted.pixel(200, 150)[0] == 200);
+  CHECK(vignetted.pixel(0, 0)[0] == 120);  // 200 * (1 - 0.4)
+  CHECK(vignetted.pixel(400, 300)[1] == 120);
+  // Halfway to the corner: 1 / (1 + k / 4)^2 with (1 + k)^2 = 1 / 0.6.
+  const double k = 1.0 / std::sqrt(0.6) - 1.0;
+  CHECK(vignetted.pixel(100, 75)[2] == std::lround(200.0 / ((1.0 + 0.25 * k) * (1.0 + 0.25 * k))));
+  c.vignetting = 0.0;
+  render::RgbImage unchanged = flat;
+  render::applySensorEffects(unchanged, c, 0);
+  CHECK(unchanged.rgb == flat.rgb);
+  c.vignetting = 0.96;
+  CHECK_THROWS_WITH(c.validate(), Catch::Contains("vignetting"));
+}
+
+TEST_CASE("JPEG: each frame goes through the codec, closer to the original at higher quality",
+          "[render][conditions]") {
+  const render::RgbImage frame = testFrame();
+  auto rms = [&frame](const render::RgbImage& other) {
+    double sum = 0.0;
+    for (std::size_t i = 0; i < frame.rgb.size(); ++i) {
+      const double e = static_cast<double>(other.rgb[i]) - frame.rgb[i];
+      sum += e * e;
+    }
+    return std::sqrt(sum / static_cast<double>(frame.rgb.size()));
+  };
+  render::Conditions c;
+  render::RgbImage none = frame;
+  render::applySensorEffects(none, c, 0);
+  CHECK(none.rgb == frame.rgb);
+  c.jpeg_quality = 95;
+  render::RgbImage fine = frame;
+  render::applySensorEffects(fine, c, 0);
+  c.jpeg_quality = 20;
+  render::RgbImage coarse = frame;
+  render::applySensorEffects(coarse, c, 0);
+  std::printf("JPEG: RMS error %.3f DN at quality 95, %.3f DN at 20\n", rms(fine), rms(coarse));
+  CHECK(fine.rgb != frame.rgb);
+  CHECK(fine.width == frame.width);
+  CHECK(rms(fine) > 0.0);
+  CHECK(rms(fine) < 3.0);
+  CHECK(rms(coarse) > rms(fine));
+  // Top rows stay top rows: the square's top edge is where it was.
+  CHECK(std::abs(static_cast<int>(fine.pixel(160, 240 / 2 - 48 + 3)[0]) - 200) < 12);
+  CHECK(std::abs(static_cast<int>(fine.pixel(160, 240 / 2 - 48 - 4)[0]) - 100) < 12);
+  c.jpeg_quality = 101;
+  CHECK_THROWS_WITH(c.validate(), Catch::Contains("jpeg_quality"));
+}
+
+TEST_CASE("occluders darken the glare shield band and the window pillars with a soft edge", "[render][conditions]") {
+  for (const char* name : {"none", "glare_shield", "frame"}) {
+    const auto kind = render::parseOccluder(name);
+    REQUIRE(kind);
+    CHECK(std::string(render::occluderName(*kind)) == name);
+  }
+  CHECK_FALSE(render::parseOccluder("visor"));
+  const render::RgbImage frame = testFrame(400, 300);
+  render::Conditions c;
+  c.occluder.kind = render::OccluderKind::GlareShield;
+  render::RgbImage shield = frame;
+  render::applySensorEffects(shield, c, 0);
+  const int edge_v = static_cast<int>(300 * (1.0 - c.occluder.glare_shield_fraction));  // 255
+  CHECK(shield.pixel(200, 299)[0] == 9);                                                  // 0.035 * 255
+  CHECK(shield.pixel(5, 5)[0] == frame.pixel(5, 5)[0]);                                   // sky part untouched
+  CHECK(shield.pixel(5, edge_v - 10)[0] == frame.pixel(5, edge_v - 10)[0]);
+  CHECK(shield.pixel(5, edge_v)[0] < frame.pixel(5, edge_v)[0]);  // soft edge: partly covered
+  CHECK(shield.pixel(5, edge_v)[0] > 9);
+  CHECK(shield.pixel(2, 100)[0] == frame.pixel(2, 100)[0]);  // no pillars
+  CHECK(c.occluder.coverage(10, edge_v - 0.5, 400, 300) == Approx(0.5));
+  CHECK(c.occluder.hides(10, edge_v + 1, 400, 300));
+  CHECK_FALSE(c.occluder.hides(10, edge_v - 1, 400, 300));
+
+  c.occluder.kind = render::OccluderKind::Frame;
+  render::RgbImage window = frame;
+  render::applySensorEffects(window, c, 0);
+  CHECK(window.pixel(2, 100)[0] == 9);    // left pillar
+  CHECK(window.pixel(397, 100)[0] == 9);  // right pillar
+  CHECK(window.pixel(200, 299)[0] == 9);  // and the glare shield
+  CHECK(window.pixel(200, 100)[0] == frame.pixel(200, 100)[0]);
+
+  c.occluder.kind = render::OccluderKind::None;
+  render::RgbImage none = frame;
+  render::applySensorEffects(none, c, 0);
+  CHECK(none.rgb == frame.rgb);
+}
+
+TEST_CASE("a corner behind the glare shield is not visible in the ground truth", "[render][conditions]") {
+  const CameraIntrinsics k = smallCamera();
+  const CameraPose pose = lookingNorth();
+  // Two points 100 m ahead: one near the image centre, one in the bottom rows (v about 455).
+  const std::vector<render::Landmark> points = {{"centre", {100.0, 0.0, 0.0}}, {"low", {100.0, 0.0, 43.0}}};
+  render::Occluder shield;
+  shield.kind = render::OccluderKind::GlareShield;
+  const auto bare = render::projectLandmarks(k, pose, points);
+  const auto shielded = render::projectLandmarks(k, pose, points, nullptr, shield);
+  REQUIRE(bare[1].in_image);
+  CHECK(bare[1].uv.y() > 0.85 * k.height);
+  CHECK(bare[1].visible);
+  CHECK(shielded[1].in_image);
+  CHECK(shielded[1].occluded);
+  CHECK_FALSE(shielded[1].visible);
+  CHECK(shielded[0].visible);
+}
+
+TEST_CASE("the camera effects change a rendered frame when on, and not at their defaults", "[render][conditions]") {
+  const PanelScene p = panels({50.0, 150.0});
+  const render::RgbImage plain = render::SceneRenderer(p.scene, smallCamera()).render(lookingNorth(), 3);
+  auto rendered = [&](const render::Conditions& conditions) {
+    render::RenderOptions options;
+    options.conditions = conditions;
+    return render::SceneRenderer(p.scene, smallCamera(), options).render(lookingNorth(), 3);
+  };
+  render::Conditions defaults;
+  CHECK(rendered(defaults).rgb == plain.rgb);
+  render::Conditions balance, vignette, jpeg, occluder;
+  balance.white_balance = {1.1f, 0.95f, 0.9f};
+  vignette.vignetting = 0.3;
+  jpeg.jpeg_quality = 80;
+  occluder.occluder.kind = render::OccluderKind::Frame;
+  for (const render::Conditions* c : {&balance, &vignette, &jpeg, &occluder}) CHECK(rendered(*c).rgb != plain.rgb);
 }

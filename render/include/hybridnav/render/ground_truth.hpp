@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "hybridnav/geometry/camera.hpp"
+#include "hybridnav/render/conditions.hpp"
 #include "hybridnav/render/scene.hpp"
 
 namespace hybridnav::render {
@@ -28,16 +29,19 @@ struct LandmarkProjection {
   Eigen::Vector2d uv = Eigen::Vector2d::Constant(std::nan(""));  ///< pixels (pixel-centre convention), with distortion
   bool in_front = false;                                         ///< in front of the camera (z_c > 0)
   bool in_image = false;                                         ///< projects inside the image
-  bool occluded = false;  ///< hidden by an object (a building) of the scene, if one was given
+  bool occluded = false;  ///< hidden by an object (a building) of the scene, if one was given, or by the occluder
   bool visible = false;   ///< in front, in the image and not occluded
   double range_m = 0.0;   ///< distance from the optical centre
 };
 
 /// Projects the landmarks. With `scene`, a landmark is occluded when the
 /// segment from the optical centre to it crosses a triangle of the Objects
-/// layer (ground layers lie under the landmarks and hide nothing).
+/// layer (ground layers lie under the landmarks and hide nothing); it is
+/// also occluded where the cockpit `occluder` (conditions.hpp) hides its
+/// image position.
 std::vector<LandmarkProjection> projectLandmarks(const geometry::CameraIntrinsics& intrinsics,
                                                  const geometry::CameraPose& pose,
-                                                 const std::vector<Landmark>& landmarks, const Scene* scene = nullptr);
+                                                 const std::vector<Landmark>& landmarks, const Scene* scene = nullptr,
+                                                 const Occluder& occluder = {});
 
 }  // namespace hybridnav::render
