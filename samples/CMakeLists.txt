@@ -3,6 +3,7 @@
 add_library(hybridnav_app
   app/src/config.cpp
   app/src/scenario_loader.cpp
+  app/src/domain_randomization.cpp
   app/src/results.cpp
   app/src/commands.cpp
   app/src/report.cpp

@@ -98,4 +98,5 @@ video:
 # The rendered frames (--video images, `render`).
 render:
   msaa: 4                  # samples per pixel: a camera integrates over its pixels
-  visibility: clear        # cat1, cat2, cat3 or a runway visual range in m
+  # visibility: clear (the default), cat1, cat2, cat3 or a runway visual range in m; left
+  # unset so that render.domain_randomization can draw a haze

@@ -62,11 +62,14 @@ std::string renderHelp() {
          "                     (opposite threshold), left/right as seen on approach; u right, v down,\n"
          "                     the centre of the top-left pixel is (0, 0); u, v are nan behind the camera;\n"
          "                     visible = in front of the camera, inside the image, not behind a building\n"
+         "                     nor behind the cockpit occluder\n"
          "  frames.csv         frame,t_s,file and the camera position in the local NED frame at the\n"
          "                     landing threshold (m)\n"
          "  contact_sheet.png  the first frames within 5 km, 2 km, 500 m of the threshold and on the\n"
          "                     runway, ground-truth corners circled in red\n"
          "  camera_used.yaml, config_used.yaml\n"
+         "  randomization.json with render.domain_randomization: every drawn key and value, and whether it\n"
+         "                     was used (a key the scenario or --set gives wins); also printed on stderr\n"
          "  --scenario F      scenario YAML (default: assets/scenarios/lfbo_approach.yaml)\n"
          "  --camera F        camera asset (default: the scenario's video.camera, assets/cameras/cockpit.yaml;\n"
          "                    at most 8192 px a side)\n"
@@ -84,7 +87,13 @@ std::string renderHelp() {
          "                    render.noise_sigma_dn (Gaussian, 8-bit DN), render.noise_seed (default sim.seed;\n"
          "                    frame n draws the stream (seed, n)); the world: render.ground_cover=green|dry|\n"
          "                    soil|snow|wet, render.shoulder_m (paved shoulders, m), render.blast_pad_m (paved\n"
-         "                    area with chevrons before each threshold, m); all default to today's world\n"
+         "                    area with chevrons before each threshold, m); the camera: render.white_balance=\n"
+         "                    [r,g,b] (gains, 0.5-2), render.vignetting (light lost in the corners, cos^4 law,\n"
+         "                    0-0.95), render.jpeg_quality (0: none, 1-100: each frame through libjpeg),\n"
+         "                    render.occluder=none|glare_shield|frame (cockpit structure; corners behind it are\n"
+         "                    not visible); haze is render.visibility=20000 with render.fog_color=[0.7,0.76,0.84];\n"
+         "                    all default to today's world. render.domain_randomization=SEED (0: off) draws\n"
+         "                    the world and camera keys once per sequence from the ranges of docs/renderer.md\n"
          "  --out DIR         result folder (required); written as DIR.partial, renamed when complete\n"
          "  --quiet           no progress on stderr\n";
 }
@@ -142,6 +151,12 @@ render::RenderOptions renderOptions(const LoadedScenario& loaded, const std::str
   options.conditions.blur_sigma_px = spec.blur_sigma_px;
   options.conditions.noise_sigma_dn = spec.noise_sigma_dn;
   options.conditions.noise_seed = spec.noise_seed;
+  options.conditions.white_balance = {static_cast<float>(spec.white_balance[0]),
+                                      static_cast<float>(spec.white_balance[1]),
+                                      static_cast<float>(spec.white_balance[2])};
+  options.conditions.vignetting = spec.vignetting;
+  options.conditions.jpeg_quality = spec.jpeg_quality;
+  options.conditions.occluder.kind = *render::parseOccluder(spec.occluder);  // checked at load
   return options;
 }
 
@@ -171,6 +186,15 @@ int run(const RenderArgs& o) {
   std::filesystem::create_directories(dir.file("frames"));
   writeConfigUsed(dir.file("config_used.yaml"), loaded.used);
   writeCameraUsed(dir.file("camera_used.yaml"), camera, camera_path);
+  if (loaded.render.domain_randomization != 0) {
+    writeTextFile(dir.file("randomization.json"),
+                  randomizationJson(loaded.render.domain_randomization, loaded.render.randomization));
+    std::fprintf(stderr, "render: render.domain_randomization=%llu drew:\n",
+                 static_cast<unsigned long long>(loaded.render.domain_randomization));
+    for (const DrawnValue& drawn : loaded.render.randomization)
+      std::fprintf(stderr, "  %s=%s%s\n", drawn.key.c_str(), drawn.value.c_str(),
+                   drawn.used ? "" : (" (not used: set to " + loaded.used.at(drawn.key) + ")").c_str());
+  }
 
   const auto started = std::chrono::steady_clock::now();
   const render::RenderOptions options = renderOptions(loaded, o.backend, o.multisamples);
@@ -234,7 +258,8 @@ int run(const RenderArgs& o) {
     cv::cvtColor(rgb, bgr, cv::COLOR_RGB2BGR);
     const std::string file = (std::filesystem::path(dir.file("frames")) / name).string();
     if (!cv::imwrite(file, bgr, {cv::IMWRITE_PNG_COMPRESSION, 3})) throw std::runtime_error(file + ": cannot write");
-    const auto projections = render::projectLandmarks(camera.intrinsics, pose, corners, &scene);
+    const auto projections =
+        render::projectLandmarks(camera.intrinsics, pose, corners, &scene, options.conditions.occluder);
     const double before_threshold_m = -pose.position_l.dot(landing_l.direction());
     for (std::size_t i = 0; i < sheet.size(); ++i) {
       ContactTile& tile = sheet[i];

@@ -10,6 +10,7 @@
 #include <stdexcept>
 
 #include "hybridnav/app/camera_loader.hpp"
+#include "hybridnav/app/domain_randomization.hpp"
 #include "hybridnav/fusion/earth.hpp"
 #include "hybridnav/fusion/gnss_files.hpp"
 #include "hybridnav/fusion/simulation.hpp"
@@ -94,9 +95,24 @@ std::string resolve(const std::string& reference, const std::string& relative_to
   return (fs::path(assetsDir()) / p).string();
 }
 
+/// render.domain_randomization: with a seed, every randomized key the
+/// scenario and --set leave out takes its drawn value, and is then read and
+/// checked as if given.
+void drawRenderWorld(Config& c, RenderConditionsSpec& r) {
+  r.domain_randomization = static_cast<std::uint64_t>(c.integer("render.domain_randomization", 0, 0, kMaxSeed));
+  r.randomization.clear();
+  if (r.domain_randomization == 0) return;
+  r.randomization = drawWorld(r.domain_randomization);
+  for (DrawnValue& drawn : r.randomization) {
+    drawn.used = !c.has(drawn.key);
+    if (drawn.used) c.set(drawn.key + "=" + drawn.value);
+  }
+}
+
 /// render.*: image conditions of the rendered video (video.* is the filter's).
 /// RVR by name (ICAO approach categories) or in metres.
 void loadRenderConditions(Config& c, std::uint64_t sim_seed, RenderConditionsSpec& r) {
+  drawRenderWorld(c, r);
   const std::string visibility = c.text("render.visibility", "clear");
   const std::map<std::string, double> named = {
       {"clear", std::numeric_limits<double>::infinity()}, {"cat1", 550.0}, {"cat2", 300.0}, {"cat3", 175.0}};
@@ -109,13 +125,16 @@ void loadRenderConditions(Config& c, std::uint64_t sim_seed, RenderConditionsSpe
       c.fail("render.visibility", "'" + visibility + "'",
              "clear, cat1 (RVR 550 m), cat2 (300 m), cat3 (175 m) or a runway visual range in [10, 1e6] m");
   }
-  const std::vector<double> fog =
-      c.numbers("render.fog_color", 3, {r.fog_color[0], r.fog_color[1], r.fog_color[2]});
-  for (std::size_t i = 0; i < 3; ++i) {
-    if (!(fog[i] >= 0.0 && fog[i] <= 1.0))
-      c.fail("render.fog_color", std::to_string(fog[i]), "linear RGB values in [0, 1]");
-    r.fog_color[i] = fog[i];
-  }
+  auto triple = [&c](const std::string& key, std::array<double, 3>& value, double lo, double hi,
+                     const std::string& accepted) {
+    const std::vector<double> read = c.numbers(key, 3, {value[0], value[1], value[2]});
+    for (std::size_t i = 0; i < 3; ++i) {
+      if (!(read[i] >= lo && read[i] <= hi)) c.fail(key, std::to_string(read[i]), accepted);
+      value[i] = read[i];
+    }
+  };
+  triple("render.fog_color", r.fog_color, 0.0, 1.0, "linear RGB values in [0, 1]");
+  triple("render.white_balance", r.white_balance, 0.5, 2.0, "[r, g, b] gains, each in [0.5, 2]");
   r.exposure_ev = c.number("render.exposure_ev", r.exposure_ev, -8.0, 8.0, "stops");
   r.blur_sigma_px = c.number("render.blur_sigma_px", r.blur_sigma_px, 0.0, 20.0, "px");
   r.noise_sigma_dn = c.number("render.noise_sigma_dn", r.noise_sigma_dn, 0.0, 100.0, "DN (8-bit)");
@@ -124,6 +143,9 @@ void loadRenderConditions(Config& c, std::uint64_t sim_seed, RenderConditionsSpe
   r.ground_cover = c.choice("render.ground_cover", r.ground_cover, {"green", "dry", "soil", "snow", "wet"});
   r.shoulder_m = c.number("render.shoulder_m", r.shoulder_m, 0.0, 60.0, "m");
   r.blast_pad_m = c.number("render.blast_pad_m", r.blast_pad_m, 0.0, 400.0, "m");
+  r.vignetting = c.number("render.vignetting", r.vignetting, 0.0, 0.95, "(light lost in the image corners)");
+  r.jpeg_quality = static_cast<int>(c.integer("render.jpeg_quality", r.jpeg_quality, 0, 100));
+  r.occluder = c.choice("render.occluder", r.occluder, {"none", "glare_shield", "frame"});
 }
 
 /// wss.*: the wheel speed sensors (thesis 3.5.2, 6.2.1.3, appendix B).

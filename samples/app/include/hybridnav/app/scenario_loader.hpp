@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "hybridnav/app/config.hpp"
+#include "hybridnav/app/domain_randomization.hpp"
 #include "hybridnav/fusion/gnss_ephemeris.hpp"
 #include "hybridnav/fusion/scenario.hpp"
 #include "hybridnav/geometry/runway.hpp"
@@ -48,6 +49,17 @@ struct RenderConditionsSpec {
   std::string ground_cover = "green";
   double shoulder_m = 0.0;
   double blast_pad_m = 0.0;
+  /// The camera and the cockpit: render.white_balance (gains), render.vignetting
+  /// (light lost in the corners, 0 to 0.95), render.jpeg_quality (0: none),
+  /// render.occluder (none, glare_shield, frame).
+  std::array<double, 3> white_balance{1.0, 1.0, 1.0};
+  double vignetting = 0.0;
+  int jpeg_quality = 0;
+  std::string occluder = "none";
+  /// render.domain_randomization: the seed of the world's draw (0: none), and
+  /// every value drawn (domain_randomization.hpp), used or overridden.
+  std::uint64_t domain_randomization = 0;
+  std::vector<DrawnValue> randomization;
 };
 
 struct LoadedScenario {
