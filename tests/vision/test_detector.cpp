@@ -708,3 +708,34 @@ TEST_CASE("track_far_band_px: tracking the roll-out's far end in a band below it
     }
   }
 }
+
+TEST_CASE("photometric_adapt: an under-exposed frame is read as if exposed normally", "[vision][detector]") {
+  const std::array<Vector2d, 4> truth = {Vector2d(290.3, 400.6), Vector2d(350.1, 400.9), Vector2d(308.2, 280.4),
+                                         Vector2d(331.9, 280.2)};
+  cv::Mat dark;
+  syntheticRunway(truth).convertTo(dark, CV_8UC3, 0.15);  // -2.7 EV: grass index 18, under max_pavement_level
+  vision::DetectorParams fixed;
+  fixed.photometric_adapt = 0;
+  CHECK(vision::RunwayDetector(fixed).detect(dark).corners.empty());
+  const vision::Detection d = vision::RunwayDetector().detect(dark);
+  INFO(d.reason);
+  REQUIRE(d.corners.size() == 4);
+  for (const auto& c : d.corners) CHECK((c.uv - truth[static_cast<int>(c.corner)]).norm() < 0.3);
+  // A normally exposed frame is untouched: the same corners either way.
+  const cv::Mat normal = syntheticRunway(truth);
+  const vision::Detection a = vision::RunwayDetector().detect(normal), b = vision::RunwayDetector(fixed).detect(normal);
+  REQUIRE(a.corners.size() == b.corners.size());
+  for (std::size_t i = 0; i < a.corners.size(); ++i) CHECK(a.corners[i].uv == b.corners[i].uv);
+}
+
+TEST_CASE("a quadrilateral as wide at its far end as at its near end is no runway", "[vision][detector]") {
+  // As 8x8 JPEG blocks, amplified, draw them: edges parallel in the image.
+  const std::array<Vector2d, 4> rectangle = {Vector2d(290.3, 400.6), Vector2d(350.1, 400.6), Vector2d(290.3, 300.4),
+                                             Vector2d(350.1, 300.4)};
+  const vision::Detection d = vision::RunwayDetector().detect(syntheticRunway(rectangle));
+  CHECK(d.corners.empty());
+  // Converging by 10 %: a runway from about 10 times its length.
+  const std::array<Vector2d, 4> runway = {Vector2d(290.3, 400.6), Vector2d(350.1, 400.6), Vector2d(293.3, 300.4),
+                                          Vector2d(347.1, 300.4)};
+  CHECK(vision::RunwayDetector().detect(syntheticRunway(runway)).corners.size() == 4);
+}

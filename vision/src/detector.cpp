@@ -861,6 +861,43 @@ double confidenceOf(const Hypothesis& hy, double edge_fraction, double end_fract
   return support * (0.5 + 0.5 * contrast);
 }
 
+/// Largest ratio of the far end's image width to the near end's.
+constexpr double kMaxFarNearRatio = 0.98;
+
+/// Median grey level under which a frame counts as under-exposed (the LFBO
+/// frames: 60 to 134 in every ground cover; at -1.5 EV 30 to 47).
+constexpr double kDarkMedian = 55.0;
+
+/// Largest exposure gain: 2.5 keeps the pavement mask's threshold (30) above
+/// 12 in the frame's own index, over JPEG's chroma blocking (a gain of 4 made
+/// 8x8 blocks of a -1.3 EV, quality 83 frame into a runway).
+constexpr double kMaxGain = 2.5;
+
+/// The gain that brings an under-exposed frame's median grey level to 100
+/// (at most kMaxGain; 1 for a frame exposed normally), read on every second
+/// row and column. The vegetation index is a colour difference and scales
+/// with the exposure; the pavement mask's threshold does not.
+double exposureGain(const cv::Mat& image8) {
+  cv::Mat grey;
+  if (image8.channels() == 3)
+    cv::cvtColor(image8, grey, cv::COLOR_BGR2GRAY);
+  else
+    grey = image8;
+  std::array<int, 256> level{};
+  int n = 0;
+  for (int y = 0; y < grey.rows; y += 2) {
+    const unsigned char* r = grey.ptr<unsigned char>(y);
+    for (int x = 0; x < grey.cols; x += 2, ++n) ++level[r[x]];
+  }
+  int acc = 0, median = 255;
+  for (int k = 0; k < 256; ++k)
+    if ((acc += level[static_cast<std::size_t>(k)]) * 2 >= n) {
+      median = k;
+      break;
+    }
+  return median < kDarkMedian ? std::min(kMaxGain, 100.0 / std::max(1, median)) : 1.0;
+}
+
 /// The image box (clipped) holding a hypothesis between its near line and
 /// its far line, or the edges' vanishing point, with a margin.
 cv::Rect markingBox(const Hypothesis& hy, int width, int height) {
@@ -1001,6 +1038,10 @@ const std::vector<ParameterInfo>& parameterTable() {
       {"stripes_min_width_px", &P::stripes_min_width_px, 8, 4096, false,
        "markings: the threshold stripes are sought when the near end is at least this wide (px; 12 stripes of "
        "1.6 m on a 45 m runway are 1.4 px wide at 40 px)"},
+      {"photometric_adapt", &P::photometric_adapt, 0, 1, true,
+       "vegetation channel: 1 reads the frame's exposure off its grey level: an under-exposed frame (median "
+       "grey under 55; the LFBO frames have 60 to 134) has its vegetation index scaled as if its median were "
+       "100 (at most 2.5 times), so that the pavement mask's threshold keeps its meaning; 0: never"},
       {"unmarked_confidence", &P::unmarked_confidence, 0, 1, false,
        "markings: factor on the confidence of every corner of a runway whose markings were sought where a "
        "marked runway shows them and not found (threshold stripes on a near end at least stripes_min_width_px "
@@ -1218,9 +1259,12 @@ Detection RunwayDetector::detect(const cv::Mat& input, const std::vector<CornerP
                                                 cv::norm(ch[2], ch[1], cv::NORM_INF) > 0.0);
   const bool vegetation = p.channel >= 0.5 && colour;
   cv::Mat lf;  // vegetation channel with far_end_by_grey: the grey image too, for the far end
+  // The camera's exposure, read off the whole frame: an under-exposed frame's
+  // vegetation index is brought to a normally exposed one's level.
+  const double gain = p.photometric_adapt >= 0.5 ? exposureGain(image) : 1.0;
   if (vegetation) {
     cv::subtract(ch[1], ch[0], c8);  // saturates at 0
-    c8.convertTo(c8, CV_8U, 2.0);
+    c8.convertTo(c8, CV_8U, 2.0 * gain);
     if (p.far_end_by_grey >= 0.5) {
       cv::Mat grey;
       cv::cvtColor(region, grey, cv::COLOR_BGR2GRAY);
@@ -1417,6 +1461,7 @@ Detection RunwayDetector::detect(const cv::Mat& input, const std::vector<CornerP
       out.markings = verifyMarkings(grey, box.x, box.y, *h.left, *h.right, h.near_line ? &*h.near_line : nullptr,
                                     h.far_line ? &*h.far_line : nullptr, mo);
       if (out.markings->unmarked()) marking_factor = p.unmarked_confidence;
+
     }
   }
   out.left = h.left;
@@ -1496,6 +1541,16 @@ Detection RunwayDetector::detect(const cv::Mat& input, const std::vector<CornerP
     const auto* nl = out.find(RunwayCorner::NearLeft);
     const auto* nr = out.find(RunwayCorner::NearRight);
     if (nl && nr && (nr->uv - nl->uv).norm() < p.min_width_px) out.corners.clear();
+    // Seen from the approach the far end is farther, so narrower, than the
+    // near one, by the ratio of their ranges (0.87 for a 3 km runway from
+    // 20 km): a quadrilateral as wide at both ends is not a runway (8x8 JPEG
+    // blocks, amplified, make such rectangles).
+    const auto* fl = out.find(RunwayCorner::FarLeft);
+    const auto* fr = out.find(RunwayCorner::FarRight);
+    if (nl && nr && fl && fr && !((fr->uv - fl->uv).norm() < kMaxFarNearRatio * (nr->uv - nl->uv).norm())) {
+      out.corners.clear();
+      return finish("both ends equally wide: not a runway seen from its approach");
+    }
   }
   return finish(out.corners.empty() ? "runway found but no corner inside the image" : "");
 }

@@ -36,6 +36,7 @@
 /// Pixel convention as camera.hpp: u right, v down, centre of the top-left
 /// pixel at (0, 0).
 #include <Eigen/Core>
+#include <algorithm>
 #include <array>
 #include <optional>
 #include <string>
@@ -98,6 +99,7 @@ struct DetectorParams {
   double markings = 1;                  ///< 1: verify (and correct) each runway against its painted markings (markings.hpp)
   double marking_contrast = 20;         ///< a white marking exceeds the pavement beside it by this (8-bit grey)
   double stripes_min_width_px = 40;     ///< near-end width from which the threshold stripes are sought
+  double photometric_adapt = 1;         ///< 1: an under-exposed frame's vegetation index scaled to a normal exposure's
   double unmarked_confidence = 0.5;     ///< confidence factor of a runway whose markings were sought and not found (MarkingEvidence::unmarked)
 };
 
