@@ -292,11 +292,8 @@ MeasurementBatch VideoGeometrySource::measure(const FilterPrior& prior) {
     p.range_m = p_c.norm();
     p.cov_px2 = cov;
     if (keep_) p.prediction = predictPixel(prior, spec_.camera, landmark.position_e, survey_C_n2e_);
-    const double bias_sigma_px = spec_.bias_sigma_px.value_or(0.0);
-    const bool bias = requestMeasurementBias(spec_, prior, landmark.name, bias_sigma_px, batch);
-    // As the image source: with a bias state the filter takes the rest of the covariance as white.
-    const Eigen::Matrix2d R_px2 = bias ? whitePart(cov, bias_sigma_px) : cov;
-    batch.measurements.push_back({landmark.name, videoMeasurementModel(spec_, landmark, uv, R_px2, bias)});
+    batch.measurements.push_back(
+        {landmark.name, landmarkMeasurement(spec_, prior, landmark, uv, cov, spec_.bias_sigma_px.value_or(0.0), batch)});
     pending_.push_back(p);
   }
   if (batch.measurements.empty()) return batch;

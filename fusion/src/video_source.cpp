@@ -162,6 +162,13 @@ bool requestMeasurementBias(const VideoSpec& spec, const FilterPrior& prior, con
   return true;
 }
 
+MeasurementModel landmarkMeasurement(const VideoSpec& spec, const FilterPrior& prior, const PointE& landmark,
+                                     const Eigen::Vector2d& uv_px, const Eigen::Matrix2d& cov_px2, double sigma_px,
+                                     MeasurementBatch& batch) {
+  const bool bias = requestMeasurementBias(spec, prior, landmark.name, sigma_px, batch);
+  return videoMeasurementModel(spec, landmark, uv_px, bias ? whitePart(cov_px2, sigma_px) : cov_px2, bias);
+}
+
 MeasurementModel videoMeasurementModel(const VideoSpec& spec, const PointE& landmark, const Eigen::Vector2d& uv_px,
                                        const Eigen::Matrix2d& cov_px2, bool bias) {
   const geometry::CameraIntrinsics& k = spec.camera.intrinsics;

@@ -251,9 +251,8 @@ fusion::MeasurementBatch ImageVideoSource::measure(const fusion::FilterPrior& pr
     row.measurement = static_cast<int>(batch.measurements.size());
     // The detector's covariance is its whole error; with the slowly varying
     // part a state, R is what is left of it.
-    const bool bias = fusion::requestMeasurementBias(spec_, prior, landmark.name, bias_sigma_px_, batch);
-    const Eigen::Matrix2d R_px2 = bias ? fusion::whitePart(d.cov_px2, bias_sigma_px_) : d.cov_px2;
-    batch.measurements.push_back({landmark.name, fusion::videoMeasurementModel(spec_, landmark, d.uv, R_px2, bias)});
+    batch.measurements.push_back(
+        {landmark.name, fusion::landmarkMeasurement(spec_, prior, landmark, d.uv, d.cov_px2, bias_sigma_px_, batch)});
     ++counts_.corners_measured;
   }
   if (!batch.measurements.empty() && counts_.first_detection_t_s < 0.0) counts_.first_detection_t_s = t_capture;

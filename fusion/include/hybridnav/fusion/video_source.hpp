@@ -149,6 +149,16 @@ bool requestMeasurementBias(const VideoSpec& spec, const FilterPrior& prior, con
 MeasurementModel videoMeasurementModel(const VideoSpec& spec, const PointE& landmark, const Eigen::Vector2d& uv_px,
                                        const Eigen::Matrix2d& cov_px2, bool bias = false);
 
+/// The filter model of one measured landmark pixel whose whole error has
+/// covariance cov_px2 (the detector's, or the simulation's): with a
+/// measurement-error state of sigma_px (requested in `batch` when the filter
+/// has none yet) the model takes the white part of the covariance and the
+/// state the rest; without one, all of it. Every video source builds its
+/// measurements with this.
+MeasurementModel landmarkMeasurement(const VideoSpec& spec, const FilterPrior& prior, const PointE& landmark,
+                                     const Eigen::Vector2d& uv_px, const Eigen::Matrix2d& cov_px2, double sigma_px,
+                                     MeasurementBatch& batch);
+
 /// Whether the camera sees a landmark at p_c (camera frame, m): in front,
 /// within the maximum range, inside the image by the edge margin; its
 /// (distorted) pixel if so.
