@@ -22,7 +22,8 @@ struct BilinearSampler {
     const double fx = x - x0, fy = y - y0;
     const float* r0 = img.ptr<float>(y0);
     const float* r1 = img.ptr<float>(y0 + 1);
-    const double a = r0[x0], b = r0[x0 + 1], c = r1[x0], d = r1[x0 + 1];
+    const double a = static_cast<double>(r0[x0]), b = static_cast<double>(r0[x0 + 1]);
+    const double c = static_cast<double>(r1[x0]), d = static_cast<double>(r1[x0 + 1]);
     return (1.0 - fy) * ((1.0 - fx) * a + fx * b) + fy * ((1.0 - fx) * c + fx * d);
   }
 };
