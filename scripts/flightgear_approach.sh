@@ -8,12 +8,13 @@
 #   scripts/flightgear_approach.sh [-o DIR] [-a ICAO] [-r RWY] [-n FRAMES] [--from M]
 #       [--to M] [--hfov DEG] [-b HYBRIDNAV] [--no-eval] [--keep-running] [--install] [-h]
 #
-# Steps: reads the runway's ends from FlightGear's apt.dat; plans FRAMES camera
-# poses on the centreline and a 3 deg glide path aimed 300 m past the threshold,
-# spaced geometrically from --from to --to metres before the threshold; starts
-# Xvfb and FlightGear (null FDM, the sim frozen, noon, no weather fetch, no AI,
-# no random objects), measures the rendered ground's height over both runway ends
-# (FlightGear's /position/ground-elev-m), places the camera for each frame through
+# Steps: reads the runway's ends from FlightGear's apt.dat; starts Xvfb and
+# FlightGear (null FDM, the sim frozen, noon, no weather fetch, no AI, no random
+# objects); measures the rendered ground's height over both runway ends
+# (FlightGear's /position/ground-elev-m); plans FRAMES camera poses on the
+# centreline and a 3 deg glide path aimed 300 m past the threshold, spaced
+# geometrically from --from to --to metres before the threshold; places the
+# camera for each frame through
 # the property server (--props), waits until two grabs of the display are equal
 # (the tiles are in), grabs the X display with xwd into DIR/images/NNNNNN.png and
 # logs the pose FlightGear reports into DIR/poses.csv; projects the four threshold
@@ -22,7 +23,7 @@
 # `hybridnav eval-detector --images DIR/images --labels DIR/labelme --out DIR/eval`
 # and writes DIR/score.md (the figures by corner range). Xvfb and FlightGear are
 # stopped on exit, whatever the exit (trap).
-# Needs: /usr/games/fgfs and fgelev (package flightgear), Xvfb (xvfb), xwd
+# Needs: /usr/games/fgfs (package flightgear), Xvfb (xvfb), xwd
 # (x11-apps), /usr/bin/python3 with numpy and OpenCV (python3-numpy,
 # python3-opencv). Nothing is installed unless --install is given.
 set -euo pipefail
@@ -73,7 +74,6 @@ fi
 
 missing=()
 [[ -x "$fgfs" ]] || missing+=("fgfs ($fgfs): package flightgear")
-command -v fgelev >/dev/null || [[ -x /usr/games/fgelev ]] || missing+=("fgelev: package flightgear")
 [[ -f "$fg_root/Airports/apt.dat.gz" ]] || missing+=("FlightGear data ($fg_root/Airports/apt.dat.gz): package flightgear-data-all")
 command -v Xvfb >/dev/null || missing+=("Xvfb: package xvfb")
 command -v xwd >/dev/null || missing+=("xwd: package x11-apps")
@@ -97,8 +97,6 @@ rm -rf "$out/images" "$out/labelme" "$out/overlay" "$out/eval"
 start_s=$(date +%s)
 
 "$python" "$truth" runway --apt "$fg_root/Airports/apt.dat.gz" --airport "$airport" --runway "$runway" --out "$out/runway_apt.json"
-"$python" "$truth" plan --runway "$out/runway_apt.json" --frames "$frames" --from-m "$from_m" --to-m "$to_m" \
-  --hfov-deg "$hfov" --out "$out/plan.csv"
 
 xvfb_pid=""
 fg_pid=""
@@ -121,14 +119,14 @@ fi
 nice -n 10 Xvfb ":$display_number" -screen 0 1280x1024x24 -nolisten tcp >"$out/xvfb.log" 2>&1 &
 xvfb_pid=$!
 sleep 2
-read -r lat lon alt heading pitch < <(awk -F, 'NR == 2 {print $2, $3, $4, $5, $6}' "$out/plan.csv")
+read -r lat lon < <("$python" -c 'import json, sys; r = json.load(open(sys.argv[1]))["landing"]; print(r["lat_deg"], r["lon_deg"])' "$out/runway_apt.json")
 # The options: FlightGear's `fgfs --help --verbose` (2020.3). DBUS_FATAL_WARNINGS=0:
 # without a session bus libdbus aborts fgfs on a failed assertion. The ALS sky dome
 # and shader quality 0 keep a frame near 1 s with llvmpipe; with the defaults the
 # first frame had not finished after 10 min.
 DISPLAY=":$display_number" DBUS_FATAL_WARNINGS=0 FG_ROOT="$fg_root" nice -n 10 "$fgfs" \
   --fg-root="$fg_root" --launcher=false --aircraft=ufo --fdm=null \
-  --lat="$lat" --lon="$lon" --altitude="$alt" --heading="$heading" --pitch="$pitch" --roll=0 \
+  --lat="$lat" --lon="$lon" --altitude=300 --heading=0 --pitch=-90 --roll=0 \
   --timeofday=noon --disable-real-weather-fetch --disable-terrasync --geometry=1280x1024 \
   --disable-sound --disable-random-objects --disable-random-vegetation --disable-random-buildings \
   --disable-ai-models --disable-ai-traffic --disable-clouds --disable-clouds3d --disable-hud \
@@ -152,8 +150,11 @@ EOF
 done
 echo "flightgear_approach.sh: FlightGear ready after $(( $(date +%s) - start_s )) s" >&2
 
-"$python" "$truth" drive --runway "$out/runway_apt.json" --plan "$out/plan.csv" --port "$port" \
-  --display ":$display_number" --out "$out"
+"$python" "$truth" measure --runway "$out/runway_apt.json" --port "$port" --display ":$display_number" \
+  --out "$out/runway.json"
+"$python" "$truth" plan --runway "$out/runway.json" --frames "$frames" --from-m "$from_m" --to-m "$to_m" \
+  --hfov-deg "$hfov" --out "$out/plan.csv"
+"$python" "$truth" drive --plan "$out/plan.csv" --port "$port" --display ":$display_number" --out "$out"
 [[ $keep == 1 ]] || stop
 "$python" "$truth" label --runway "$out/runway.json" --out "$out"
 if [[ $do_eval == 1 ]]; then

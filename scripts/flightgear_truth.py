@@ -7,6 +7,8 @@ Subcommands:
           the runway's two ends from FlightGear's apt.dat (row code 100)
   plan    --runway runway.json --frames N --from-m D0 --to-m D1 --glide-deg G --aim-m A
           --hfov-deg F --out plan.csv: camera poses on the centreline and glide path
+  measure --runway runway.json --port P --display :N --out runway_measured.json
+          the rendered ground's height over both ends (FlightGear's /position/ground-elev-m)
   drive   --plan plan.csv --port P --display :N --out DIR [--settle-s S --max-wait-s S]
           places FlightGear's camera per frame (props telnet), waits for a stable image,
           grabs the X display (xwd) into DIR/images/NNNNNN.png, writes DIR/poses.csv
@@ -116,28 +118,11 @@ def cmd_runway(a):
                                   "displaced_m": float(e[3]), "overrun_m": float(e[4])},
                       "far": {"designator": other[0], "lat_deg": float(other[1]), "lon_deg": float(other[2]),
                               "displaced_m": float(other[3]), "overrun_m": float(other[4])}}
-                if a.fg_root:
-                    elevations(rw, a.fg_root)
                 with open(a.out, "w") as o:
                     json.dump(rw, o, indent=1)
                 print(json.dumps(rw))
                 return 0
     sys.exit(f"flightgear_truth.py runway: no runway {a.runway} at {a.airport} in {a.apt}")
-
-
-def elevations(rw, fg_root):
-    """The scenery's own height at each end (fgelev, FlightGear's terrain query tool: the
-    height of the rendered ground there, m, in the frame /position/altitude-ft is in)."""
-    query = "".join(f"{i} {rw[k]['lat_deg']} {rw[k]['lon_deg']}\n" for i, k in enumerate(("landing", "far")))
-    out = subprocess.run(["fgelev", "--fg-root", fg_root, "--fg-scenery", os.path.join(fg_root, "Scenery")],
-                         input=query, capture_output=True, text=True).stdout  # exits 1 at the end of its input
-    for line in out.splitlines():
-        parts = line.replace(":", " ").split()
-        if len(parts) == 2 and parts[0] in ("0", "1"):
-            rw[("landing", "far")[int(parts[0])]]["elevation_m"] = float(parts[1])
-    for k in ("landing", "far"):
-        if "elevation_m" not in rw[k]:
-            sys.exit(f"flightgear_truth.py runway: fgelev gave no height for the {k} end: {out!r}")
 
 
 def runway_geometry(rw):
@@ -231,13 +216,16 @@ def place(props, p):
     props.set("/orientation/roll-deg", p["roll_deg"])
 
 
-def wait_stable(a, t0):
-    """A frozen scene is static once its tiles are in: wait for two equal grabs."""
+def wait_stable(a, t0, last):
+    """A frozen scene is static once its tiles are in: wait for an image that differs from
+    the last frame's (FlightGear has drawn the new pose: while it loads tiles it may draw
+    nothing for a while), then for two equal grabs."""
     time.sleep(a.settle_s)
     previous = None
     while True:
         image = grab(a.display)
-        if previous is not None and np.abs(image.astype(np.int16) - previous).mean() < 0.05:
+        moved = last is None or np.abs(image.astype(np.int16) - last).mean() > 1.0
+        if moved and previous is not None and np.abs(image.astype(np.int16) - previous).mean() < 0.05:
             return image
         if time.time() - t0 > a.max_wait_s:
             print(f"image still changing after {a.max_wait_s:.0f} s, kept", file=sys.stderr)
@@ -246,12 +234,10 @@ def wait_stable(a, t0):
         time.sleep(a.poll_s)
 
 
-def cmd_drive(a):
-    import cv2
-
-    os.makedirs(os.path.join(a.out, "images"), exist_ok=True)
-    plan = list(csv.DictReader(open(a.plan)))
-    props = Props(a.port)
+def setup(port):
+    """The property server, the sim frozen, the eye at the aircraft's reference point
+    looking along its body x axis (no view offsets), the aircraft not drawn."""
+    props = Props(port)
     for path, value in (("/sim/freeze/master", "true"), ("/sim/freeze/clock", "true"),
                         ("/sim/rendering/draw-mask/aircraft", "false"), ("/sim/current-view/view-number", "0"),
                         ("/sim/current-view/x-offset-m", "0"), ("/sim/current-view/y-offset-m", "0"),
@@ -260,22 +246,38 @@ def cmd_drive(a):
                         ("/sim/current-view/goal-pitch-offset-deg", "0"), ("/sim/current-view/roll-offset-deg", "0"),
                         ("/sim/current-view/goal-roll-offset-deg", "0"), ("/sim/menubar/visibility", "false")):
         props.set(path, value)
-    if a.runway:  # the rendered ground's height at each end, read where FlightGear draws it
-        rw = json.load(open(a.runway))
-        for k in ("landing", "far"):
-            place(props, {"lat_deg": rw[k]["lat_deg"], "lon_deg": rw[k]["lon_deg"], "alt_ft": 300.0, "heading_deg": 0.0,
-                          "pitch_deg": -90.0, "roll_deg": 0.0, "hfov_deg": 45.0})
-            wait_stable(a, time.time())
-            rw[k]["elevation_m"] = float(props.get("/position/ground-elev-m"))
-            rw[k]["elevation_source"] = "FlightGear /position/ground-elev-m, 300 ft above the end"
-        with open(os.path.join(a.out, "runway.json"), "w") as o:
-            json.dump(rw, o, indent=1)
-        print(f"ends at {rw['landing']['elevation_m']:.2f} m and {rw['far']['elevation_m']:.2f} m", file=sys.stderr)
+    return props
+
+
+def cmd_measure(a):
+    """The rendered ground's height at each end, read where FlightGear draws it."""
+    props = setup(a.port)
+    rw = json.load(open(a.runway))
+    image = None
+    for k in ("landing", "far"):
+        place(props, {"lat_deg": rw[k]["lat_deg"], "lon_deg": rw[k]["lon_deg"], "alt_ft": 300.0, "heading_deg": 0.0,
+                      "pitch_deg": -90.0, "roll_deg": 0.0, "hfov_deg": 45.0})
+        image = wait_stable(a, time.time(), image)
+        rw[k]["elevation_m"] = float(props.get("/position/ground-elev-m"))
+        rw[k]["elevation_source"] = "FlightGear /position/ground-elev-m, 300 ft above the end"
+    with open(a.out, "w") as o:
+        json.dump(rw, o, indent=1)
+    print(f"measure: ends at {rw['landing']['elevation_m']:.2f} m and {rw['far']['elevation_m']:.2f} m", file=sys.stderr)
+    return 0
+
+
+def cmd_drive(a):
+    import cv2
+
+    os.makedirs(os.path.join(a.out, "images"), exist_ok=True)
+    plan = list(csv.DictReader(open(a.plan)))
+    props = setup(a.port)
+    image = None
     rows = []
     for p in plan:
         t0 = time.time()
         place(props, p)
-        image = wait_stable(a, t0)
+        image = wait_stable(a, t0, image)
         got = {k: props.get(path) for k, path in (
             ("lat_deg", "/position/latitude-deg"), ("lon_deg", "/position/longitude-deg"),
             ("alt_ft", "/position/altitude-ft"), ("heading_deg", "/orientation/heading-deg"),
@@ -397,16 +399,21 @@ def cmd_score(a):
             ("2-4 km", 2000, 4000), ("4-8 km", 4000, 8000)]
     lines = ["| corners by range | labelled | eligible | found | detection | RMS (px) | max (px) | gross (> 5 px) |",
              "|---|---:|---:|---:|---:|---:|---:|---:|"]
-    eligible_images = {}
-    for d in detections:  # eligibility comes from eval-detector (the runway >= 20 px wide)
-        eligible_images.setdefault(d["image"], set()).add(d["eligible"])
+    def end_width(img, end):
+        l, r = truth[(img, end + "_left")], truth[(img, end + "_right")]
+        return math.hypot(float(l["u_px"]) - float(r["u_px"]), float(l["v_px"]) - float(r["v_px"]))
+
     for label, lo, hi in bins:
-        n_lab = n_found = 0
+        n_lab = n_eligible = n_found = 0
         errors = []
         for (img, c), r in truth.items():
             if img not in labelled or r["inside"] != "1" or not lo <= float(r["range_m"]) < hi:
                 continue
             n_lab += 1
+            # eligible as eval-detector counts it: the labelled runway at least 20 px wide at its wider end
+            if max(end_width(img, "near"), end_width(img, "far")) < 20.0:
+                continue
+            n_eligible += 1
             for d in detections:
                 if d["image"] == img and d["corner"] == c and d["eligible"] == "1":
                     n_found += 1
@@ -415,7 +422,8 @@ def cmd_score(a):
         rms = f"{math.sqrt((e ** 2).mean()):.2f}" if e.size else "-"
         mx = f"{e.max():.1f}" if e.size else "-"
         gross = f"{(e > 5).mean() * 100:.0f} %" if e.size else "-"
-        lines.append(f"| {label} | {n_lab} | | {n_found} | {100.0 * n_found / n_lab if n_lab else 0:.0f} % | {rms} | "
+        lines.append(f"| {label} | {n_lab} | {n_eligible} | {n_found} | "
+                     f"{100.0 * n_found / n_eligible if n_eligible else 0:.0f} % | {rms} | "
                      f"{mx} | {gross} |")
     lines.append("")
     lines.append("eval-detector: " + json.dumps({k: summary.get(k) for k in (
@@ -461,7 +469,6 @@ def main():
     p.add_argument("--apt", required=True)
     p.add_argument("--airport", required=True)
     p.add_argument("--runway", required=True)
-    p.add_argument("--fg-root", default="", help="query the ends' heights with fgelev")
     p.add_argument("--out", required=True)
     p = sub.add_parser("plan")
     p.add_argument("--runway", required=True)
@@ -472,15 +479,15 @@ def main():
     p.add_argument("--aim-m", type=float, default=300.0)
     p.add_argument("--hfov-deg", type=float, default=45.0)
     p.add_argument("--out", required=True)
-    p = sub.add_parser("drive")
-    p.add_argument("--plan", required=True)
-    p.add_argument("--port", type=int, default=5401)
-    p.add_argument("--display", default=":77")
-    p.add_argument("--settle-s", type=float, default=3.0)
-    p.add_argument("--poll-s", type=float, default=2.0)
-    p.add_argument("--max-wait-s", type=float, default=180.0)
-    p.add_argument("--runway", default="", help="runway.json: measure its ends' ground height first")
-    p.add_argument("--out", required=True)
+    for name in ("measure", "drive"):
+        p = sub.add_parser(name)
+        p.add_argument("--plan" if name == "drive" else "--runway", required=True)
+        p.add_argument("--port", type=int, default=5401)
+        p.add_argument("--display", default=":77")
+        p.add_argument("--settle-s", type=float, default=3.0)
+        p.add_argument("--poll-s", type=float, default=2.0)
+        p.add_argument("--max-wait-s", type=float, default=180.0)
+        p.add_argument("--out", required=True)
     for name in ("label", "sheet"):
         p = sub.add_parser(name)
         p.add_argument("--runway", required=True)
@@ -493,7 +500,7 @@ def main():
     p = sub.add_parser("score")
     p.add_argument("--out", required=True)
     a = ap.parse_args()
-    return {"runway": cmd_runway, "plan": cmd_plan, "drive": cmd_drive, "label": cmd_label, "score": cmd_score,
+    return {"runway": cmd_runway, "plan": cmd_plan, "measure": cmd_measure, "drive": cmd_drive, "label": cmd_label, "score": cmd_score,
             "sheet": cmd_sheet}[a.cmd](a)
 
 
