@@ -449,15 +449,16 @@ def cmd_sheet(a):
         # crop around the runway (1:1 pixels keep the label offsets visible), then label
         us = [uv[c][0] for c in CORNERS if math.isfinite(uv[c][0])]
         vs = [uv[c][1] for c in CORNERS if math.isfinite(uv[c][1])]
-        cu, cv_ = int(np.clip(np.mean(us), 240, a.width - 240)), int(np.clip(np.mean(vs), 160, a.height - 160))
-        tile = img[cv_ - 160: cv_ + 160, cu - 240: cu + 240].copy()
+        cu, cv_ = int(np.clip(np.mean(us), 200, a.width - 200)), int(np.clip(np.mean(vs), 130, a.height - 130))
+        tile = img[cv_ - 130: cv_ + 130, cu - 200: cu + 200].copy()
         cv2.putText(tile, f"{float(poses[k]['distance_to_threshold_m']):.0f} m", (8, 24), cv2.FONT_HERSHEY_SIMPLEX,
                     0.7, (255, 255, 255), 2, cv2.LINE_AA)
         tiles.append(tile)
     while len(tiles) % 2:
         tiles.append(np.zeros_like(tiles[0]))
     rows = [np.hstack(tiles[i:i + 2]) for i in range(0, len(tiles), 2)]
-    cv2.imwrite(a.file, np.vstack(rows), [cv2.IMWRITE_PNG_COMPRESSION, 9])
+    sheet = np.vstack(rows) & 0xF8  # 5 bits a channel: a small PNG, the labels still legible
+    cv2.imwrite(a.file, sheet, [cv2.IMWRITE_PNG_COMPRESSION, 9])
     print(f"sheet: {a.file} ({os.path.getsize(a.file) // 1024} kB)")
     return 0
 
