@@ -220,12 +220,16 @@ def wait_stable(a, t0, last):
     """A frozen scene is static once its tiles are in: wait for an image that differs from
     the last frame's (FlightGear has drawn the new pose: while it loads tiles it may draw
     nothing for a while), then for two equal grabs."""
+    def changed(x, y):  # fraction of pixels that changed by more than 8 DN in some channel
+        return float((np.abs(x.astype(np.int16) - y).max(axis=2) > 8).mean())
+
     time.sleep(a.settle_s)
     previous = None
     while True:
         image = grab(a.display)
-        moved = last is None or np.abs(image.astype(np.int16) - last).mean() > 1.0
-        if moved and previous is not None and np.abs(image.astype(np.int16) - previous).mean() < 0.05:
+        moved = last is None or changed(image, last) > 0.01
+        # a flashing light (approach strobes, beacons) changes a few hundred pixels: allow 0.2 %
+        if moved and previous is not None and changed(image, previous) < 0.002:
             return image
         if time.time() - t0 > a.max_wait_s:
             print(f"image still changing after {a.max_wait_s:.0f} s, kept", file=sys.stderr)
