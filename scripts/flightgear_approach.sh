@@ -3,10 +3,17 @@
 # ground-truth runway corners and the detector's score on it (docs/detector.md,
 # "An independent image source: FlightGear"). Not run in CI: it needs FlightGear
 # (Debian 12 package flightgear 2020.3, about 1.8 GB with its data), Xvfb and
-# xwd, and takes about 10 min on 2 cores with Mesa's software OpenGL.
+# xwd, and takes 5 to 10 min on 2 cores with Mesa's software OpenGL.
 #
 #   scripts/flightgear_approach.sh [-o DIR] [-a ICAO] [-r RWY] [-n FRAMES] [--from M]
 #       [--to M] [--hfov DEG] [-b HYBRIDNAV] [--no-eval] [--keep-running] [--install] [-h]
+#
+# Defaults: DIR = results/flightgear_approach, ICAO RWY = PHNL 08L (FlightGear's
+# bundled scenery covers Hawaii and western Iceland), FRAMES = 12 from --from 4000
+# to --to 300 m, --hfov 45 deg (1280x1024), HYBRIDNAV = /work/e2e-bin/hybridnav_fg
+# if present, else build/bin/hybridnav. --no-eval: frames and labels only;
+# --keep-running: leave Xvfb (display :77) and FlightGear (props port 5401)
+# running afterwards; --install: apt-get install the packages below first.
 #
 # Steps: reads the runway's ends from FlightGear's apt.dat; starts Xvfb and
 # FlightGear (null FDM, the sim frozen, noon, no weather fetch, no AI, no random
