@@ -257,7 +257,7 @@ def cmd_measure(a):
     """The rendered ground's height at each end, read where FlightGear draws it."""
     props = setup(a.port)
     rw = json.load(open(a.runway))
-    image = None
+    image = grab(a.display)
     for k in ("landing", "far"):
         place(props, {"lat_deg": rw[k]["lat_deg"], "lon_deg": rw[k]["lon_deg"], "alt_ft": 300.0, "heading_deg": 0.0,
                       "pitch_deg": -90.0, "roll_deg": 0.0, "hfov_deg": 45.0})
@@ -276,7 +276,9 @@ def cmd_drive(a):
     os.makedirs(os.path.join(a.out, "images"), exist_ok=True)
     plan = list(csv.DictReader(open(a.plan)))
     props = setup(a.port)
-    image = None
+    # what the display shows now (the measurement's view straight down, say): the first
+    # frame must differ from it too, or it could be grabbed before FlightGear has moved
+    image = grab(a.display)
     rows = []
     for p in plan:
         t0 = time.time()
