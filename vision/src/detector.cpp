@@ -874,20 +874,21 @@ constexpr double kDarkMedian = 55.0;
 constexpr double kMaxGain = 2.5;
 
 /// The gain that brings an under-exposed frame's median grey level to 100
-/// (at most kMaxGain; 1 for a frame exposed normally), read on every second
-/// row and column. The vegetation index is a colour difference and scales
+/// (at most kMaxGain; 1 for a frame exposed normally). The vegetation index is a colour difference and scales
 /// with the exposure; the pavement mask's threshold does not.
 double exposureGain(const cv::Mat& image8) {
-  cv::Mat grey;
-  if (image8.channels() == 3)
-    cv::cvtColor(image8, grey, cv::COLOR_BGR2GRAY);
-  else
-    grey = image8;
+  // Every eighth row and column (32 400 pixels of a 1920x1080 frame), the
+  // grey level as cv::COLOR_BGR2GRAY weighs the channels.
   std::array<int, 256> level{};
   int n = 0;
-  for (int y = 0; y < grey.rows; y += 2) {
-    const unsigned char* r = grey.ptr<unsigned char>(y);
-    for (int x = 0; x < grey.cols; x += 2, ++n) ++level[r[x]];
+  const int channels = image8.channels();
+  for (int y = 0; y < image8.rows; y += 8) {
+    const unsigned char* r = image8.ptr<unsigned char>(y);
+    for (int x = 0; x < image8.cols; x += 8, ++n) {
+      const unsigned char* px = r + static_cast<std::ptrdiff_t>(x) * channels;
+      const int grey = channels == 3 ? (29 * px[0] + 150 * px[1] + 77 * px[2] + 128) >> 8 : px[0];
+      ++level[static_cast<std::size_t>(grey)];
+    }
   }
   int acc = 0, median = 255;
   for (int k = 0; k < 256; ++k)
