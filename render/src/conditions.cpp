@@ -216,7 +216,35 @@ void applyFog(RgbImage& image, const std::vector<float>& range_m, const Conditio
   }
 }
 
-void applySensorEffects(RgbImage& image, const Conditions& conditions, std::uint64_t frame) {
+CameraMaps cameraMaps(const Conditions& conditions, int w, int h) {
+  CameraMaps maps;
+  maps.width = w;
+  maps.height = h;
+  const std::size_t count = static_cast<std::size_t>(w) * static_cast<std::size_t>(h);
+  if (conditions.occluder.kind != OccluderKind::None) {
+    maps.occluder_share.resize(count);
+    for (int v = 0; v < h; ++v)
+      for (int u = 0; u < w; ++u)
+        maps.occluder_share[static_cast<std::size_t>(v) * static_cast<std::size_t>(w) + static_cast<std::size_t>(u)] =
+            static_cast<float>(conditions.occluder.coverage(u, v, w, h));
+  }
+  if (conditions.vignetting > 0.0) {
+    // cos^4 law with tan^2 of the corner ray's angle k: 1 / (1 + k)^2 = 1 - strength.
+    const double k = 1.0 / std::sqrt(1.0 - conditions.vignetting) - 1.0;
+    const double cu = 0.5 * (w - 1), cv = 0.5 * (h - 1), corner2 = cu * cu + cv * cv;
+    maps.transmission.resize(count);
+    for (int v = 0; v < h; ++v)
+      for (int u = 0; u < w; ++u) {
+        const double r2 = ((u - cu) * (u - cu) + (v - cv) * (v - cv)) / std::max(corner2, 1.0);
+        const double falloff = 1.0 + k * r2;
+        maps.transmission[static_cast<std::size_t>(v) * static_cast<std::size_t>(w) + static_cast<std::size_t>(u)] =
+            static_cast<float>(1.0 / (falloff * falloff));
+      }
+  }
+  return maps;
+}
+
+void applySensorEffects(RgbImage& image, const Conditions& conditions, std::uint64_t frame, const CameraMaps* maps) {
   if (conditions.cameraIsIdentity()) return;
   const int w = image.width, h = image.height;
   const std::size_t count = static_cast<std::size_t>(w) * static_cast<std::size_t>(h);
@@ -226,28 +254,13 @@ void applySensorEffects(RgbImage& image, const Conditions& conditions, std::uint
                            conditions.white_balance.g != 1.0f || conditions.white_balance.b != 1.0f ||
                            conditions.noise_sigma_dn > 0.0;
   if (float_stage) {
-    // Per pixel: the share of the occluder's light, and the lens' transmission.
-    std::vector<float> occluder_share, transmission;
-    if (occluded) {
-      occluder_share.resize(count);
-      for (int v = 0; v < h; ++v)
-        for (int u = 0; u < w; ++u)
-          occluder_share[static_cast<std::size_t>(v) * static_cast<std::size_t>(w) + static_cast<std::size_t>(u)] =
-              static_cast<float>(conditions.occluder.coverage(u, v, w, h));
+    CameraMaps own;
+    if (!maps || maps->width != w || maps->height != h) {
+      own = cameraMaps(conditions, w, h);
+      maps = &own;
     }
-    if (conditions.vignetting > 0.0) {
-      // cos^4 law with tan^2 of the corner ray's angle k: 1 / (1 + k)^2 = 1 - strength.
-      const double k = 1.0 / std::sqrt(1.0 - conditions.vignetting) - 1.0;
-      const double cu = 0.5 * (w - 1), cv = 0.5 * (h - 1), corner2 = cu * cu + cv * cv;
-      transmission.resize(count);
-      for (int v = 0; v < h; ++v)
-        for (int u = 0; u < w; ++u) {
-          const double r2 = ((u - cu) * (u - cu) + (v - cv) * (v - cv)) / std::max(corner2, 1.0);
-          const double falloff = 1.0 + k * r2;
-          transmission[static_cast<std::size_t>(v) * static_cast<std::size_t>(w) + static_cast<std::size_t>(u)] =
-              static_cast<float>(1.0 / (falloff * falloff));
-        }
-    }
+    const std::vector<float>& occluder_share = maps->occluder_share;
+    const std::vector<float>& transmission = maps->transmission;
     const float exposure = static_cast<float>(std::exp2(conditions.exposure_ev));
     const float balance[3] = {conditions.white_balance.r, conditions.white_balance.g, conditions.white_balance.b};
     const float occluder_dn[3] = {255.0f * conditions.occluder.color.r, 255.0f * conditions.occluder.color.g,
@@ -259,7 +272,7 @@ void applySensorEffects(RgbImage& image, const Conditions& conditions, std::uint
       for (std::size_t i = 0; i < count; ++i) plane[i] = static_cast<float>(image.rgb[3 * i + channel]);
       // The cockpit in front of the lens, then the lens' falloff and spread, then
       // the sensor's gain and saturation.
-      if (occluded)
+      if (!occluder_share.empty())
         for (std::size_t i = 0; i < count; ++i)
           plane[i] += occluder_share[i] * (occluder_dn[c] - plane[i]);
       if (!transmission.empty())

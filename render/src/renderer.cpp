@@ -249,6 +249,7 @@ struct SceneRenderer::Impl {
   std::vector<float> depth;
   std::vector<float> ray_scale;  ///< per pixel, computed at the first fog frame
   std::vector<float> range_m;    ///< of the last frame, pinhole image, rows from the top
+  CameraMaps camera_maps;        ///< occluder and vignetting, computed at the first frame
   std::unique_ptr<DistortionMap> distortion;
   RgbImage ideal_frame;
 
@@ -563,7 +564,9 @@ void SceneRenderer::render(const geometry::CameraPose& pose, RgbImage& out, std:
     out.rgb.resize(static_cast<std::size_t>(out.width) * static_cast<std::size_t>(out.height) * 3);
     remap(m.ideal_frame, *m.distortion, out);
   }
-  applySensorEffects(out, m.options.conditions, frame);
+  if (m.camera_maps.width != out.width || m.camera_maps.height != out.height)
+    m.camera_maps = cameraMaps(m.options.conditions, out.width, out.height);
+  applySensorEffects(out, m.options.conditions, frame, &m.camera_maps);
 }
 
 const std::vector<float>& SceneRenderer::rangeImage() const {

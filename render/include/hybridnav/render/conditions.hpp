@@ -114,8 +114,20 @@ struct Conditions {
 /// same size as the image; infinite or NaN for the sky).
 void applyFog(RgbImage& image, const std::vector<float>& range_m, const Conditions& conditions);
 
+/// What the occluder and the vignetting do to each pixel of a w x h frame:
+/// the share of the occluder's light and the lens' transmission (empty when
+/// off). They depend on the conditions and the size only: a sequence computes
+/// them once.
+struct CameraMaps {
+  int width = 0, height = 0;
+  std::vector<float> occluder_share, transmission;
+};
+CameraMaps cameraMaps(const Conditions& conditions, int width, int height);
+
 /// The cockpit and the camera: occluder, vignetting, blur, exposure and white
-/// balance, noise (drawn for `frame`), JPEG, in that order.
-void applySensorEffects(RgbImage& image, const Conditions& conditions, std::uint64_t frame);
+/// balance, noise (drawn for `frame`), JPEG, in that order. `maps`: those of
+/// cameraMaps(conditions, image size), or null to compute them here.
+void applySensorEffects(RgbImage& image, const Conditions& conditions, std::uint64_t frame,
+                        const CameraMaps* maps = nullptr);
 
 }  // namespace hybridnav::render
