@@ -1262,7 +1262,7 @@ Detection RunwayDetector::detect(const cv::Mat& input, const std::vector<CornerP
   cv::Mat lf;  // vegetation channel with far_end_by_grey: the grey image too, for the far end
   // The camera's exposure, read off the whole frame: an under-exposed frame's
   // vegetation index is brought to a normally exposed one's level.
-  const double gain = p.photometric_adapt >= 0.5 ? exposureGain(image) : 1.0;
+  const double gain = vegetation && p.photometric_adapt >= 0.5 ? exposureGain(image) : 1.0;
   if (vegetation) {
     cv::subtract(ch[1], ch[0], c8);  // saturates at 0
     c8.convertTo(c8, CV_8U, 2.0 * gain);
