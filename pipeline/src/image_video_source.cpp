@@ -84,6 +84,7 @@ ImageVideoSource::ImageVideoSource(const fusion::RunContext& context, const Imag
       keep_(context.source_files) {
   config_.validate();
   spec_.validate();
+  if (config_.noise_seed_follows_run) config_.render.conditions.noise_seed = context.scenario.seed;
   if (context.scenario.trajectory.anchor == fusion::Anchor::Start)
     throw std::invalid_argument("video from images needs a scenario landing on a runway");
   if (keep_) log_ = fusion::videoLogHeader();

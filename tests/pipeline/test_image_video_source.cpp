@@ -126,3 +126,30 @@ TEST_CASE("image source: bad configuration is refused up front", "[pipeline]") {
   const auto flight = app::loadScenario(std::string(HYBRIDNAV_SOURCE_DIR) + "/assets/scenarios/schuler_check.yaml", {});
   CHECK_THROWS_AS(app::imageVideoFactory(flight, {}), app::ConfigError);
 }
+
+TEST_CASE("image source: each run of a campaign draws its own image noise", "[pipeline]") {
+  // A campaign loads the scenario once and runs it with seeds seed, seed + 1,
+  // ... (fusion::runSeeds): the sensor noise must follow each run's seed
+  // unless render.noise_seed was set apart from sim.seed.
+  auto detections = [](const std::vector<std::string>& overrides, std::uint64_t run_seed) {
+    std::vector<std::string> all = {"run.start_s=300", "run.duration_s=0.3", "render.noise_sigma_dn=4"};
+    all.insert(all.end(), overrides.begin(), overrides.end());
+    auto loaded = app::loadScenario(kApproach, all);
+    fusion::RunOptions run;
+    run.sensors.gnss = true;
+    run.extra_sources.push_back(app::imageVideoFactory(loaded, {}));
+    fusion::Scenario scenario = loaded.scenario;
+    scenario.seed = run_seed;
+    const fusion::RunResult r = fusion::runScenario(scenario, run);
+    std::string det;  // the detected pixels of every row
+    for (const auto& row : csvRows(r.source_outputs.at("video").files.at("video.csv")))
+      if (row.size() > 8) det += row[7] + "," + row[8] + ";";
+    return det;
+  };
+  const std::string a = detections({}, 1), b = detections({}, 2), a_again = detections({}, 1);
+  CHECK(a.size() > 40);
+  CHECK(a == a_again);  // seeded
+  CHECK(a != b);
+  // Set apart from sim.seed, the noise seed is every run's.
+  CHECK(detections({"render.noise_seed=7"}, 1) == detections({"render.noise_seed=7"}, 2));
+}

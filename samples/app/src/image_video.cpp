@@ -24,6 +24,7 @@ fusion::SourceFactory imageVideoFactory(const LoadedScenario& loaded, const Imag
   pipeline::ImageSourceConfig config;
   config.aerodrome = loaded.aerodrome;
   config.render = renderOptions(loaded, options.backend, options.multisamples);
+  config.noise_seed_follows_run = loaded.render.noise_seed_follows_run;
   config.detector = loadDetectorParams(options.params_file.empty() ? defaultDetectorParamsPath() : options.params_file);
   config.frames_dir = options.frames_dir;
   config.movie_path = options.movie_path;

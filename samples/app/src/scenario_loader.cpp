@@ -139,6 +139,7 @@ void loadRenderConditions(Config& c, std::uint64_t sim_seed, RenderConditionsSpe
   r.blur_sigma_px = c.number("render.blur_sigma_px", r.blur_sigma_px, 0.0, 20.0, "px");
   r.noise_sigma_dn = c.number("render.noise_sigma_dn", r.noise_sigma_dn, 0.0, 100.0, "DN (8-bit)");
   r.noise_seed = static_cast<std::uint64_t>(c.integer("render.noise_seed", static_cast<std::int64_t>(sim_seed), 0, kMaxSeed));
+  r.noise_seed_follows_run = r.noise_seed == sim_seed;
   r.multisamples = static_cast<int>(c.integer("render.msaa", r.multisamples, 0, 16));
   r.ground_cover = c.choice("render.ground_cover", r.ground_cover, {"green", "dry", "soil", "snow", "wet"});
   r.shoulder_m = c.number("render.shoulder_m", r.shoulder_m, 0.0, 60.0, "m");

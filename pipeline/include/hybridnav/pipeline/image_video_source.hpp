@@ -59,6 +59,10 @@ struct ImageSourceConfig {
   /// Floor of the prior's one-sigma handed to the detector (px).
   double track_min_sigma_px = 1.0;
   std::size_t queue_frames = 6;  ///< frames rendered ahead at most
+  /// The image noise's seed is the run's seed (`RunContext::scenario.seed`),
+  /// so that the runs of a campaign see independent noise; false keeps
+  /// `render.conditions.noise_seed` for every run.
+  bool noise_seed_follows_run = true;
   /// Throws std::invalid_argument naming the field.
   void validate() const;
 };

@@ -41,6 +41,9 @@ struct RenderConditionsSpec {
   double blur_sigma_px = 0.0;
   double noise_sigma_dn = 0.0;  ///< 8-bit digital numbers
   std::uint64_t noise_seed = 1;
+  /// The noise seed is the run's seed (not set apart from sim.seed): each run
+  /// of a Monte Carlo campaign then draws its own sensor noise.
+  bool noise_seed_follows_run = true;
   /// Multisample anti-aliasing samples per pixel (0 or 1: point sampled): a
   /// camera integrates the scene over each pixel, so 4 by default.
   int multisamples = 4;
