@@ -265,3 +265,55 @@ TEST_CASE("markings: bad input leaves the lines alone", "[vision][markings]") {
   CHECK(near_line.centroid == n0.centroid);
   CHECK(!ev.summary().empty());
 }
+
+TEST_CASE("markings: where only the side stripes are resolved, a blast pad widens the near line's uncertainty",
+          "[vision][markings]") {
+  // From 2 to 3 km the threshold stripes (1.8 m) are under 1.2 px and not
+  // sought; the side stripes still are found, from the threshold on. The
+  // pavement's start is then only a bound on where the runway starts: the
+  // near line must move into the interval, with a variance that covers the
+  // threshold, and corners that stay confident must be right.
+  for (const double range : {2000.0, 2600.0}) {
+    for (const double pad : {0.0, 250.0}) {
+      Approach a;
+      a.blast_pad_m = pad;
+      a.range_m = range;
+      a.lateral_m = 0.0;
+      a.height_m = 15.0 + range * std::tan(3.0 * M_PI / 180.0);
+      const cv::Mat image = render(a);
+      INFO("range " << range << " m, blast pad " << pad << " m");
+      const vision::Detection on = vision::RunwayDetector(params(true)).detect(image);
+      const vision::Detection off = vision::RunwayDetector(params(false)).detect(image);
+      REQUIRE(on.markings);
+      INFO(on.markings->summary());
+      CHECK(!on.markings->stripes_found);
+      if (pad == 0.0) {
+        // A plain runway: nothing moves.
+        CHECK(!on.markings->near_moved_to_sides);
+        REQUIRE(on.corners.size() == off.corners.size());
+        for (std::size_t i = 0; i < on.corners.size(); ++i) CHECK(on.corners[i].uv == off.corners[i].uv);
+        continue;
+      }
+      CHECK(on.markings->near_moved_to_sides);
+      REQUIRE(on.near_line);
+      REQUIRE(off.near_line);
+      // At the runway's axis: the threshold's image, the pavement's start,
+      // and the moved near line between them, its sigma covering both.
+      const Vector2d t0 = project(a, 0.0, 0.0), start = project(a, -pad, 0.0);
+      const double to_threshold = on.near_line->distance(t0);
+      const double sigma = std::sqrt(on.near_line->var_offset_px2);
+      INFO("threshold " << t0.transpose() << ", pad start " << start.transpose() << ", near line "
+                        << to_threshold << " px from the threshold, sigma " << sigma << " px");
+      CHECK(std::abs(off.near_line->distance(t0)) > 3.0 * std::sqrt(off.near_line->var_offset_px2));
+      CHECK(std::abs(to_threshold) < 2.0 * sigma);
+      // The near corners, if still reported, are covered. (The far end's own
+      // pad moves the far line, which nothing here corrects.)
+      for (const auto corner : {geometry::RunwayCorner::NearLeft, geometry::RunwayCorner::NearRight})
+        if (const auto* c = on.find(corner)) {
+          const Vector2d t = truth(a, corner);
+          INFO(geometry::cornerName(corner) << " at " << c->uv.transpose() << ", truth " << t.transpose());
+          CHECK(nees(*c, t) < 13.8);  // chi-square, 2 dof, 99.9 %
+        }
+    }
+  }
+}

@@ -350,8 +350,47 @@ bool moveToStripes(const ImageLine& left, const ImageLine& right, ImageLine& nea
   return true;
 }
 
+/// Where an edge's side stripe begins, from the scan lines tried in order up
+/// the axis: tau, and the index of the stripe point found there (-1: no
+/// bright ridge at all, -2: a ridge off the stripe's line, other paint, which
+/// says nothing either way). The start is the first line of a run in which
+/// the stripe is found on at least 4 lines of 5 and on 70 % of the next 15,
+/// after at least 4 lines with no ridge and under a fifth of the lines that
+/// tell with a stripe. tau half-way between that line and the one before,
+/// sigma half their spacing; std::nullopt where the stripes do not say.
+struct StripesStart {
+  double tau = 0.0, sigma = 0.0;
+};
+std::optional<StripesStart> stripesStart(const std::vector<std::pair<double, int>>& tried) {
+  const std::size_t n = tried.size();
+  auto found = [&](std::size_t i) { return tried[i].second >= 0; };
+  for (std::size_t i = 0; i + 5 <= n; ++i) {
+    int in_window = 0;
+    for (std::size_t k = i; k < i + 5; ++k) in_window += found(k);
+    if (in_window < 4) continue;
+    std::size_t j = i;
+    while (!found(j)) ++j;
+    int before_found = 0, before_empty = 0;
+    for (std::size_t k = 0; k < j; ++k) {
+      before_found += found(k);
+      before_empty += tried[k].second == -1;
+    }
+    if (before_empty < 4 || 5 * before_found >= before_found + before_empty) return std::nullopt;
+    const std::size_t end = std::min(n, j + 15);
+    int after = 0;
+    for (std::size_t k = j; k < end; ++k) after += found(k);
+    if (end - j < 8 || 10 * after < 7 * static_cast<int>(end - j)) return std::nullopt;
+    return StripesStart{0.5 * (tried[j - 1].first + tried[j].first), 0.5 * (tried[j].first - tried[j - 1].first)};
+  }
+  return std::nullopt;
+}
+
 /// Smallest inset (px, across the edge) of the side stripe that moves an edge.
 constexpr double kMinInsetPx = 0.3;
+/// Smallest gap (px up the axis) between the near line and the side stripes'
+/// start that moves the near line, and the start's own uncertainty there.
+constexpr double kMinSidesGapPx = 4.0;
+constexpr double kSidesBeginSigmaPx = 0.7;
 
 /// The side stripes on scan lines parallel to `reference` at tau in
 /// [tau_from, tau_to] (px up the axis from it); edges moved onto them where
@@ -375,6 +414,10 @@ void sideStripes(const GreySampler& s, ImageLine& left, ImageLine& right, const 
   }
   std::vector<Vector2d> pts[2];
   std::vector<double> inset_fraction[2];
+  // Per edge, every scan line tried: its tau and, if a stripe was found, the
+  // index of its point (-1 otherwise; -2 once the point is found off the
+  // stripe's line).
+  std::vector<std::pair<double, int>> tried[2];
   Vector2d inward[2] = {left.normal(), right.normal()};
   if (inward[0].dot(f.across) < 0.0) inward[0] = -inward[0];
   if (inward[1].dot(f.across) > 0.0) inward[1] = -inward[1];
@@ -393,12 +436,14 @@ void sideStripes(const GreySampler& s, ImageLine& left, ImageLine& right, const 
       if (w_n < 4.0 || !s.inside(pe - 2.0 * in) || !s.inside(pe + (o.max_shoulder * w_n + 1.0) * in)) continue;
       ++ev.edge_scans[e];
       const double inset = sideStripeInset(s, pe, in, w_n, pavement, o);
+      tried[e].emplace_back(tau, std::isfinite(inset) ? static_cast<int>(pts[e].size()) : -1);
       if (!std::isfinite(inset)) continue;
       ++ev.edge_found[e];
       pts[e].push_back(pe + inset * in);
       inset_fraction[e].push_back(inset / w_n);
     }
   }
+  std::optional<StripesStart> start[2];
   for (int e = 0; e < 2; ++e) {
     ImageLine& edge = e == 0 ? left : right;
     // A quarter of the scan lines at least: those over a blast pad or
@@ -416,6 +461,9 @@ void sideStripes(const GreySampler& s, ImageLine& left, ImageLine& right, const 
     for (std::size_t i = 0; i < pts[e].size(); ++i)
       if (deviation[i] <= limit) kept.push_back(pts[e][i]);
     if (static_cast<int>(kept.size()) < std::max(6, ev.edge_scans[e] / 4)) continue;
+    for (auto& [tau, index] : tried[e])
+      if (index >= 0 && !(deviation[static_cast<std::size_t>(index)] <= limit)) index = -2;
+    start[e] = stripesStart(tried[e]);
     ev.edge_inset_px[e] = median * f.width * std::abs(inward[e].dot(f.across));
     const auto fitted = robustLine(std::move(kept));
     if (!fitted) continue;
@@ -436,6 +484,44 @@ void sideStripes(const GreySampler& s, ImageLine& left, ImageLine& right, const 
       ev.edge_moved[e] = true;
     }
   }
+  if (dir > 0.0 && start[0] && start[1]) {
+    for (int e = 0; e < 2; ++e) {
+      ev.sides_begin_px[e] = start[e]->tau;
+      ev.sides_begin_sigma_px[e] = start[e]->sigma;
+    }
+  }
+}
+
+/// When both edges' side stripes begin above the near line, at the same
+/// place within their uncertainties, by more than 4 px, the pavement's start
+/// may not be the runway's: a stopway or a blast pad carries no side stripes
+/// (Annex 14, 5.2.7: they run between the thresholds). Nothing else there
+/// says where the threshold is when the threshold stripes are not resolved,
+/// and the stripes' start is only a bound: painting and resolution differ
+/// (in FlightGear's PHNL 08L they are first found 60 to 170 m past the
+/// threshold), and the threshold is at or below the first stripe and at or
+/// above the pavement's start. The near line is moved to the middle of that interval with the
+/// standard deviation of a uniform distribution over it, so that a corner
+/// anywhere in it is covered (at most sqrt(3) sigmas off).
+bool moveToSideStripesStart(const ImageLine& left, const ImageLine& right, ImageLine& near_line,
+                            MarkingEvidence& ev) {
+  const double tl = ev.sides_begin_px[0], tr = ev.sides_begin_px[1];
+  const double sl = ev.sides_begin_sigma_px[0], sr = ev.sides_begin_sigma_px[1];
+  if (!std::isfinite(tl) || !std::isfinite(tr)) return false;
+  const double tau = 0.5 * (tl + tr);
+  if (!(std::min(tl, tr) > std::max(kMinSidesGapPx, 3.0 * std::max(sl, sr)))) return false;
+  if (std::abs(tl - tr) > 3.0 * std::hypot(sl, sr) + 1.0 + 0.15 * tau) return false;
+  const Frame f(left, right, near_line);
+  if (!f.valid) return false;
+  // The interval's spread, the scan lines' spacing and the stripe's start
+  // itself, resolved to about a pixel along the axis.
+  const double sigma = std::hypot(tau / std::sqrt(12.0), 0.5 * std::hypot(sl, sr), kSidesBeginSigmaPx);
+  const double cos_n = std::abs(near_line.normal().dot(f.axis));
+  near_line.centroid = f.mid + 0.5 * tau * f.axis;
+  near_line.var_offset_px2 = std::pow(sigma * cos_n, 2);
+  ev.near_moved_to_sides = true;
+  ev.near_moved = true;
+  return true;
 }
 
 }  // namespace
@@ -444,18 +530,26 @@ std::string MarkingEvidence::summary() const {
   char buf[320];
   std::snprintf(buf, sizeof buf,
                 "side stripes %d/%d left, %d/%d right (inset %.2f / %.2f px%s%s); threshold stripes %s%s "
-                "(%d, shift %.2f +- %.2f px%s)",
+                "(%d, shift %.2f +- %.2f px%s)%s",
                 edge_found[0], edge_scans[0], edge_found[1], edge_scans[1], edge_inset_px[0], edge_inset_px[1],
                 edge_moved[0] ? ", left moved" : "", edge_moved[1] ? ", right moved" : "",
                 stripes_searched ? "" : "not sought, ", stripes_found ? "found" : "not found", stripe_count,
-                threshold_shift_px, threshold_sigma_px, near_moved ? ", near line moved" : "");
-  return buf;
+                threshold_shift_px, threshold_sigma_px, near_moved && !near_moved_to_sides ? ", near line moved" : "",
+                near_moved_to_sides ? "; side stripes begin above the near line: near line moved half-way" : "");
+  std::string out = buf;
+  if (near_moved_to_sides) {
+    char more[96];
+    std::snprintf(more, sizeof more, " (%.1f / %.1f px up the axis)", sides_begin_px[0], sides_begin_px[1]);
+    out += more;
+  }
+  return out;
 }
 
 MarkingEvidence verifyMarkings(const cv::Mat& grey, int offset_u, int offset_v, ImageLine& left, ImageLine& right,
                                ImageLine* near_line, const ImageLine* far_line, const MarkingOptions& o) {
   MarkingEvidence ev;
   ev.edge_inset_px[0] = ev.edge_inset_px[1] = std::nan("");
+  for (int e = 0; e < 2; ++e) ev.sides_begin_px[e] = ev.sides_begin_sigma_px[e] = std::nan("");
   if (grey.empty() || grey.type() != CV_32F || (!near_line && !far_line)) return ev;
   const GreySampler s{grey, cv::Point(offset_u, offset_v)};
   if (!near_line) {
@@ -500,6 +594,9 @@ MarkingEvidence verifyMarkings(const cv::Mat& grey, int offset_u, int offset_v, 
     sideStripes(s, left, right, *near_line, 1.0, tauTop(), o, ev);
     if (ev.edge_moved[0] == edges_before[0] && ev.edge_moved[1] == edges_before[1]) break;
   }
+  // The threshold stripes, where resolved, say where the runway starts;
+  // elsewhere the side stripes' start bounds it.
+  if (!ev.stripes_found) moveToSideStripesStart(left, right, *near_line, ev);
   return ev;
 }
 

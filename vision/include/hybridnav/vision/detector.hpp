@@ -184,6 +184,13 @@ struct MarkingEvidence {
   double threshold_sigma_px = 0.0;  ///< its standard deviation
   bool stripes_rotated = false;     ///< the stripes' two halves turned the threshold line
   bool near_moved = false;
+  /// Where each edge's side stripe begins, px up the axis from the near line,
+  /// and its standard deviation (NaN when not measured on both edges).
+  double sides_begin_px[2] = {0.0, 0.0};
+  double sides_begin_sigma_px[2] = {0.0, 0.0};
+  /// The near line was moved half-way up to where the side stripes begin,
+  /// its variance that of the interval (the threshold stripes not found).
+  bool near_moved_to_sides = false;
   /// Whether markings were sought where a marked runway shows them and not
   /// found: the threshold stripes on a wide enough near end, or the side
   /// stripes on at least 12 scan lines per edge, found on under a quarter

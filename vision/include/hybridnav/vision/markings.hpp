@@ -26,7 +26,12 @@
 ///     metres along the axis lies at d(s) = C / (A + s) from the vanishing
 ///     point. Where the threshold so found lies beyond the hypothesised near
 ///     line by more than its uncertainty, the near line is moved there
-///     (a blast pad or a displaced threshold's pavement).
+///     (a blast pad or a displaced threshold's pavement);
+///  3. where the threshold stripes are not found, where the side stripes
+///     begin: both edges' stripes beginning well above the near line bound
+///     the threshold between the pavement's start and theirs (a stopway or a
+///     blast pad has none), and the near line moves to the middle of that
+///     interval with its uniform spread as variance.
 /// The thesis (section 4.3) takes the pavement's outline for the runway;
 /// real runways are not that clean.
 ///
