@@ -18,12 +18,15 @@
 # cold start, `detect`'s default parameters); and one markdown report of the
 # figures against what they are required to be.
 #
-#   scripts/end_to_end.sh [-n RUNS] [-c CAT_RUNS] [-r DRAWS] [-o DIR] [-b HYBRIDNAV] [-f] [-a]
+#   scripts/end_to_end.sh [-n RUNS] [-c CAT_RUNS] [-r DRAWS] [-o DIR] [-b HYBRIDNAV] [-B DEG] [-f] [-a]
 #
-# Defaults: 20 runs (5 per visibility category), 12 draws of the detector's
+# Defaults: 20 runs (5 per visibility category; -c 0: none), 12 draws of the detector's
 # error model (a geometry campaign takes seconds), DIR = results/end_to_end,
 # HYBRIDNAV = build/bin/hybridnav. A campaign whose summary.json exists is kept
-# (-f: run every campaign again). -a only assembles DIR/report.md. An image run
+# (-f: run every campaign again). -a only assembles DIR/report.md. -B DEG
+# gives every campaign a camera misalignment drawn per run (one sigma per
+# axis, video.boresight_sigma_deg, estimated by the filter): each image run
+# then sees its own frames, not the same ones. An image run
 # renders about 1900 frames (from 10 km in); on an idle 2-core machine a run
 # takes a few minutes. Needs bash and python3 (standard library only).
 set -euo pipefail
@@ -36,32 +39,40 @@ out="$root/results/end_to_end"
 bin="$root/build/bin/hybridnav"
 force=0
 assemble_only=0
+boresight=""
 invocation="scripts/end_to_end.sh $*"
 usage() { sed -n '2,31p' "$0" | sed 's/^# \{0,1\}//'; }
-while getopts "n:c:r:o:b:fah" opt; do
+while getopts "n:c:r:o:b:B:fah" opt; do
   case "$opt" in
     n) runs="$OPTARG" ;;
     c) cat_runs="$OPTARG" ;;
     r) draws="$OPTARG" ;;
     o) out="$OPTARG" ;;
     b) bin="$OPTARG" ;;
+    B) boresight="$OPTARG" ;;
     f) force=1 ;;
     a) assemble_only=1 ;;
     h) usage; exit 0 ;;
     *) usage >&2; exit 2 ;;
   esac
 done
-for v in "$runs" "$cat_runs" "$draws"; do
+for v in "$runs" "$draws"; do
   [[ "$v" =~ ^[1-9][0-9]*$ ]] || { echo "end_to_end.sh: run count '$v': accepted an integer >= 1" >&2; exit 2; }
 done
+[[ "$cat_runs" =~ ^[0-9]+$ ]] || { echo "end_to_end.sh: -c '$cat_runs': accepted an integer >= 0 (0: no fog campaigns)" >&2; exit 2; }
 [[ "$assemble_only" == 1 || -x "$bin" ]] || { echo "end_to_end.sh: $bin: not an executable (build first)" >&2; exit 2; }
 command -v python3 >/dev/null || { echo "end_to_end.sh: python3 is needed" >&2; exit 2; }
+[[ -z "$boresight" || "$boresight" =~ ^[0-9]+(\.[0-9]+)?$ ]] ||
+  { echo "end_to_end.sh: -B '$boresight': accepted a camera misalignment in degrees, e.g. 0.05" >&2; exit 2; }
+common=()
+[[ -n "$boresight" ]] && common=(--set "video.boresight_sigma_deg=$boresight")
 mkdir -p "$out"
 commands="$out/commands.txt"
 
 campaign() {  # name, arguments of montecarlo
   local name="$1"
   shift
+  set -- "$@" "${common[@]}"
   echo "$bin montecarlo --out $out/$name $*" >>"$commands"  # kept or run, it is what the report shows
   [[ "$force" == 0 && -f "$out/$name/summary.json" ]] && { echo "== $name: kept" >&2; return 0; }
   rm -rf "$out/$name"
@@ -98,7 +109,7 @@ PY
       --set "video.noise_model_seed=$((1000 + k))" --quiet
   done
   campaign gnss_baro --runs "$runs" --sensors gnss,baro --quiet
-  for v in cat1 cat2 cat3; do
+  for v in $([[ "$cat_runs" -gt 0 ]] && echo cat1 cat2 cat3); do
     campaign "$v" --runs "$cat_runs" --sensors gnss,baro,video --video images --set "render.visibility=$v" --quiet
     campaign "${v}_gnss_baro" --runs "$cat_runs" --sensors gnss,baro --set "render.visibility=$v" --quiet
   done
@@ -112,10 +123,10 @@ PY
   fi
 fi
 
-python3 - "$out" "$commands" <<'PY'
+python3 - "$out" "$commands" "$boresight" <<'PY'
 import csv, json, math, os, sys
 
-out, commands = sys.argv[1], sys.argv[2]
+out, commands, boresight = sys.argv[1], sys.argv[2], sys.argv[3]
 def load(name):
     path = os.path.join(out, name, "summary.json")
     return json.load(open(path)) if os.path.isfile(path) else None
@@ -144,7 +155,9 @@ if img and geo and base:
     noise = open(os.path.join(out, "detector_noise_px.txt")).read().strip()
     lines.append(f"{img['runs']} runs each, seeds {img['seed']} to {img['seed'] + img['runs'] - 1}, class A, "
                  f"gps+gal-dual, closed loop. Geometry video: white noise {noise} px per axis, the RMS error of the "
-                 "detector in the first image run.\n")
+                 "detector in the first image run."
+                 + (f" Every campaign with a camera misalignment drawn per run, {boresight} deg per axis (one sigma), "
+                    "estimated by the filter: each image run sees its own frames." if boresight else "") + "\n")
     lines.append("| window | parameter | GNSS + baro | geometry video | images | images / geometry | images / GNSS + baro |")
     lines.append("|---|---|---|---|---|---|---|")
     checks = []
