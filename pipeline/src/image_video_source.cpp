@@ -111,6 +111,13 @@ double ImageVideoSource::nextEpoch_s() const {
   return spec_.stamp_at_capture ? t : t + spec_.latency_s;
 }
 
+std::optional<fusion::GateConfig> ImageVideoSource::gate() const {
+  if (spec_.gate) return spec_.gate;
+  fusion::GateConfig gate;
+  gate.probability = kDetectionGateProbability;
+  return gate;
+}
+
 double ImageVideoSource::latency_s() const { return spec_.stamp_at_capture ? spec_.latency_s : 0.0; }
 
 void ImageVideoSource::renderLoop() {

@@ -6,6 +6,7 @@
 #include <cmath>
 #include <cstdio>
 #include <sstream>
+#include <stdexcept>
 #include <string>
 
 #include "hybridnav/app/detector_params.hpp"
@@ -152,4 +153,24 @@ TEST_CASE("image source: each run of a campaign draws its own image noise", "[pi
   CHECK(a != b);
   // Set apart from sim.seed, the noise seed is every run's.
   CHECK(detections({"render.noise_seed=7"}, 1) == detections({"render.noise_seed=7"}, 2));
+}
+
+TEST_CASE("image source: detections are gated at 99 % unless the scenario says otherwise", "[pipeline]") {
+  auto gateOf = [](const std::vector<std::string>& overrides) {
+    std::vector<std::string> all = {"run.start_s=300", "run.duration_s=0.2"};
+    all.insert(all.end(), overrides.begin(), overrides.end());
+    const auto loaded = app::loadScenario(kApproach, all);
+    const fusion::Trajectory trajectory(loaded.scenario.trajectory);
+    struct NoTruth : fusion::TruthHistory {
+      fusion::TrajectoryState at(double) const override { throw std::out_of_range("no truth in this test"); }
+    } truth;
+    const fusion::RunContext context{loaded.scenario, trajectory, truth, {}, 300.0, 300.2, false};
+    const auto source = app::imageVideoFactory(loaded, {})(context);
+    const auto gate = source->gate();
+    REQUIRE(gate.has_value());
+    return gate->probability;
+  };
+  CHECK(gateOf({}) == pipeline::kDetectionGateProbability);
+  CHECK(pipeline::kDetectionGateProbability == 0.99);
+  CHECK(gateOf({"video.gate_probability=0.999"}) == 0.999);
 }

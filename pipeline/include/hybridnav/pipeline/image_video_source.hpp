@@ -42,6 +42,15 @@ namespace hybridnav::pipeline {
 /// with video.bias_tau_s: measured on the 14L approach (docs/end_to_end.md).
 inline constexpr double kDetectorBiasSigmaPx = 0.07;
 
+/// The gate on a detected corner's innovation when the scenario sets none:
+/// 99 % of the chi-square (9.21 for a corner's 2 dof) instead of the filter's
+/// 99.99 % (18.4). A detector's errors have a heavier tail than its Gaussian
+/// covariance: with the camera misaligned by 0.05 deg per axis, the far
+/// corners of cold starts on the roll-out came 5 to 10 px off along their
+/// edges with NIS 9 to 17 (6 in 10 runs, docs/end_to_end.md), which the
+/// 99.99 % gate fused and this one does not.
+inline constexpr double kDetectionGateProbability = 0.99;
+
 struct ImageSourceConfig {
   geometry::Aerodrome aerodrome;
   render::RenderOptions render;   ///< backend, multisamples, image conditions
@@ -81,7 +90,8 @@ class ImageVideoSource : public fusion::MeasurementSource {
   double nextEpoch_s() const override;
   double latency_s() const override;
   double truthLookback_s() const override { return spec_.stamp_at_capture ? 0.0 : spec_.latency_s; }
-  std::optional<fusion::GateConfig> gate() const override { return spec_.gate; }
+  /// video.gate_probability, else kDetectionGateProbability.
+  std::optional<fusion::GateConfig> gate() const override;
   fusion::MeasurementBatch measure(const fusion::FilterPrior& prior) override;
   void onUpdates(const fusion::MeasurementBatch& batch, const std::vector<fusion::UpdateResult>& results) override;
   fusion::SourceOutputs outputs() const override;
