@@ -81,6 +81,8 @@ TEST_CASE("detect: an image without runway gives an empty list", "[app][detector
   INFO(c.err);
   REQUIRE(c.code == 0);
   CHECK_THAT(c.out, Contains("{\"corners\": [], \"time_ms\": "));
+  // Why nothing was found: an image of grass has no pavement outline.
+  CHECK_THAT(c.out, Contains("\"reason\": \"no edge segment\"") || Contains("\"reason\": \"no pair of runway edges\""));
   CHECK(oneLine(c.out));
 }
 

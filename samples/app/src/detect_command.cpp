@@ -34,7 +34,8 @@ std::string detectHelp() {
          "                \"confidence\": 0}], \"time_ms\": 0}\n"
          "(an empty list when nothing is found); u right, v down, the centre of the top-left pixel is (0, 0);\n"
          "\"markings\": one line of what the runway's painted markings said (side and threshold stripes found,\n"
-         "edges or threshold moved onto them), when a runway was found and checked.\n"
+         "edges or threshold moved onto them), when a runway was found and checked; \"reason\": why no corner\n"
+         "was reported (absent when some were).\n"
          "  --camera F   camera asset (format of assets/cameras/cockpit.yaml): each corner adds its camera angles\n"
          "               \"alpha_u_rad\", \"alpha_v_rad\" (tan alpha = normalised undistorted coordinate) and\n"
          "               \"cov_rad2\"; the image must have the camera's size\n"
@@ -164,6 +165,7 @@ int detectCommand(const std::vector<std::string>& args) {
   }
   o << "], \"time_ms\": " << jsonNumber(time_ms, 4);
   if (detection.markings) o << ", \"markings\": \"" << detection.markings->summary() << "\"";
+  if (!detection.reason.empty()) o << ", \"reason\": \"" << jsonEscape(detection.reason) << "\"";
   o << "}\n";
   std::cout << o.str();
   return 0;

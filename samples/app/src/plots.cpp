@@ -85,7 +85,7 @@ std::vector<render::PlotSpec> videoPlots(const fusion::RunResult& run) {
   const char* corners[] = {"near_left", "near_right", "far_left", "far_right"};
   const render::Color colours[] = {{0.1f, 0.3f, 0.8f}, {0.1f, 0.6f, 0.9f}, {0.8f, 0.3f, 0.1f}, {0.9f, 0.6f, 0.1f}};
   render::PlotSpec error{"video: detected minus true corner (image distance)", "t (s)", "error (px)", {}, false};
-  render::PlotSpec nis{"video: normalised innovation squared of each fused corner (2 dof; 13.8 = the 0.999 gate)",
+  render::PlotSpec nis{"video: normalised innovation squared of each fused corner (2 dof; gates: 9.21 at 99 %, images; 18.4 at 99.99 %)",
                        "t (s)", "NIS", {}, false};
   for (int k = 0; k < 4; ++k) {
     render::PlotSeries e{corners[k], {}, {}, colours[k], 2.0f, render::SeriesStyle::Points};
