@@ -22,8 +22,9 @@
 #
 # Defaults: 20 runs (5 per visibility category; -c 0: none), 12 draws of the detector's
 # error model (a geometry campaign takes seconds), DIR = results/end_to_end,
-# HYBRIDNAV = build/bin/hybridnav. A campaign whose summary.json exists is kept
-# (-f: run every campaign again). -a only assembles DIR/report.md. -B DEG
+# HYBRIDNAV = build/bin/hybridnav. A campaign whose summary.json exists and that ran with
+# the same arguments (DIR/NAME.args) is kept (-f: run every campaign again); the report
+# shows only this invocation's campaigns. -a only assembles DIR/report.md. -B DEG
 # gives every campaign a camera misalignment drawn per run (one sigma per
 # axis, video.boresight_sigma_deg, estimated by the filter): each image run
 # then sees its own frames, not the same ones. An image run
@@ -41,7 +42,7 @@ force=0
 assemble_only=0
 boresight=""
 invocation="scripts/end_to_end.sh $*"
-usage() { sed -n '2,31p' "$0" | sed 's/^# \{0,1\}//'; }
+usage() { sed -n '2,32p' "$0" | sed 's/^# \{0,1\}//'; }
 while getopts "n:c:r:o:b:B:fah" opt; do
   case "$opt" in
     n) runs="$OPTARG" ;;
@@ -59,7 +60,7 @@ done
 for v in "$runs" "$draws"; do
   [[ "$v" =~ ^[1-9][0-9]*$ ]] || { echo "end_to_end.sh: run count '$v': accepted an integer >= 1" >&2; exit 2; }
 done
-[[ "$cat_runs" =~ ^[0-9]+$ ]] || { echo "end_to_end.sh: -c '$cat_runs': accepted an integer >= 0 (0: no fog campaigns)" >&2; exit 2; }
+[[ "$cat_runs" =~ ^(0|[1-9][0-9]*)$ ]] || { echo "end_to_end.sh: -c '$cat_runs': accepted an integer >= 0 without leading zeros (0: no fog campaigns)" >&2; exit 2; }
 [[ "$assemble_only" == 1 || -x "$bin" ]] || { echo "end_to_end.sh: $bin: not an executable (build first)" >&2; exit 2; }
 command -v python3 >/dev/null || { echo "end_to_end.sh: python3 is needed" >&2; exit 2; }
 [[ -z "$boresight" || "$boresight" =~ ^[0-9]+(\.[0-9]+)?$ ]] ||
@@ -74,11 +75,18 @@ campaign() {  # name, arguments of montecarlo
   shift
   set -- "$@" "${common[@]}"
   echo "$bin montecarlo --out $out/$name $*" >>"$commands"  # kept or run, it is what the report shows
-  [[ "$force" == 0 && -f "$out/$name/summary.json" ]] && { echo "== $name: kept" >&2; return 0; }
-  rm -rf "$out/$name"
+  # A campaign is kept only when it ran with these very arguments (DIR/NAME.args):
+  # results of other arguments (another -n, -c or -B) are run again, never relabelled.
+  local args="$*"
+  if [[ "$force" == 0 && -f "$out/$name/summary.json" && -f "$out/$name.args" && "$(cat "$out/$name.args")" == "$args" ]]; then
+    echo "== $name: kept" >&2
+    return 0
+  fi
+  rm -rf "$out/$name" "$out/$name.args"
   echo "== $name: $bin montecarlo --out $out/$name $*" >&2
   "$bin" montecarlo --out "$out/$name" "$@" >"$out/$name.log" 2>&1 ||
     { echo "end_to_end.sh: campaign $name failed, see $out/$name.log" >&2; exit 1; }
+  printf '%s\n' "$args" >"$out/$name.args"
 }
 
 if [[ "$assemble_only" == 0 ]]; then
@@ -109,7 +117,7 @@ PY
       --set "video.noise_model_seed=$((1000 + k))" --quiet
   done
   campaign gnss_baro --runs "$runs" --sensors gnss,baro --quiet
-  for v in $([[ "$cat_runs" -gt 0 ]] && echo cat1 cat2 cat3); do
+  for v in $([[ "$cat_runs" != 0 ]] && echo cat1 cat2 cat3); do
     campaign "$v" --runs "$cat_runs" --sensors gnss,baro,video --video images --set "render.visibility=$v" --quiet
     campaign "${v}_gnss_baro" --runs "$cat_runs" --sensors gnss,baro --set "render.visibility=$v" --quiet
   done
@@ -123,13 +131,20 @@ PY
   fi
 fi
 
-python3 - "$out" "$commands" "$boresight" <<'PY'
-import csv, json, math, os, sys
+python3 - "$out" "$commands" <<'PY'
+import csv, json, math, os, re, sys
 
-out, commands, boresight = sys.argv[1], sys.argv[2], sys.argv[3]
+out, commands = sys.argv[1], sys.argv[2]
+with open(commands) as f:
+    cmds = [l.rstrip() for l in f if l.strip()]
+# Only the campaigns this invocation ran or kept (commands.txt), with the
+# misalignment they ran with: a folder's older results are not reported.
+listed = {m.group(1) for l in cmds for m in [re.search(r" montecarlo --out \S*/([^/ ]+) ", l)] if m}
+m = re.search(r"video\.boresight_sigma_deg=(\S+)", "\n".join(cmds))
+boresight = m.group(1) if m and float(m.group(1)) > 0 else ""
 def load(name):
     path = os.path.join(out, name, "summary.json")
-    return json.load(open(path)) if os.path.isfile(path) else None
+    return json.load(open(path)) if name in listed and os.path.isfile(path) else None
 S = {n: load(n) for n in ("images", "geometry", "geometry_model", "gnss_baro", "cat1", "cat2", "cat3",
                           "cat1_gnss_baro", "cat2_gnss_baro", "cat3_gnss_baro")}
 draws = []
@@ -143,8 +158,6 @@ def p95(name, win, key):
     return w["p95"][key] if w else float("nan")
 
 lines = ["# Image-to-navigation on lfbo_approach\n"]
-with open(commands) as f:
-    cmds = [l.rstrip() for l in f if l.strip()]
 if cmds and cmds[0].startswith("# "):
     lines.append(f"Reproduce: `{cmds[0][2:]}`, which ran:\n")
     lines.append("```")
