@@ -163,7 +163,8 @@ TEST_CASE("eval-detector: a sequence without runway, and bad inputs", "[app][det
   const std::string json = text.str();
   for (const char* key : {"\"frames\": 3", "\"corners_visible\": 0", "\"detection_rate\"", "\"rms_px\"", "\"p95_px\"",
                           "\"max_px\"", "\"gross_rate\"", "\"by_range\"", "\"0-1km\"", "\"1-2km\"", "\"2-4km\"",
-                          "\"4-8km\"", "\"nees_per_dof\"", "\"visibility\": \"cat1\"", "\"mode\": \"cold\""})
+                          "\"4-8km\"", "\"nees_per_dof\"", "\"visibility\": \"cat1\"", "\"mode\": \"cold\"",
+                          "\"missed_by_reason\": {}"})  // no eligible corner, so no frame missed
     CHECK_THAT(json, Contains(key));
   for (const char* f : {"report.md", "detections.csv", "hybridnav.json"}) CHECK(fs::exists(out / f));
   std::ifstream csv(out / "detections.csv");

@@ -104,6 +104,31 @@ TEST_CASE("range bins and quantiles", "[vision][evaluation]") {
   CHECK(std::isnan(quantile({}, 0.5)));
 }
 
+TEST_CASE("summary: frames missed are counted by the detector's reason", "[vision][evaluation]") {
+  std::vector<EvaluatedFrame> frames = syntheticFrames();
+  // Frame 0 (eligible) found nothing twice over, frame 1 (too narrow) and
+  // frame 2 (no runway) found nothing too: only the eligible ones count.
+  frames.push_back(frames[0]);
+  for (EvaluatedFrame& f : frames) f.result.corners.clear();
+  frames[0].result.reason = "no pair of runway edges";
+  frames[3].result.reason = "no pair of runway edges";
+  frames[1].result.reason = "no edge segment";
+  frames[2].result.reason = "no edge segment";
+  EvaluationSummary s = summarize(frames);
+  REQUIRE(s.missed_by_reason.size() == 1);
+  CHECK(s.missed_by_reason.at("no pair of runway edges") == 2);
+  // A frame with a corner reported is no miss, whatever its reason says.
+  frames[3].result.corners = {detection(RunwayCorner::NearLeft, {100.0, 200.0}, 0.3)};
+  frames[0].result.reason.clear();
+  s = summarize(frames);
+  REQUIRE(s.missed_by_reason.size() == 1);
+  CHECK(s.missed_by_reason.at("no reason given") == 1);
+  CHECK(reasonCategory("runway found but no corner reported: fitted sigma over max_sigma_px (2), confidence under "
+                       "min_confidence (13)") ==
+        "runway found but no corner reported: fitted sigma over max_sigma_px, confidence under min_confidence");
+  CHECK(reasonCategory("kept (as is) (x)") == "kept (as is) (x)");
+}
+
 TEST_CASE("summary: eligibility, rates, gross, NEES, bins, false detections", "[vision][evaluation]") {
   const EvaluationSummary s = summarize(syntheticFrames());
   CHECK(s.frames == 3);

@@ -1487,14 +1487,23 @@ Detection RunwayDetector::detect(const cv::Mat& input, const std::vector<CornerP
   auto lineVariance = [&](const ImageLine& l, const Vector2d& x) {
     return p.covariance_scale * l.perpendicularVariance(x) + l.modelVariance(x, p.line_model_sigma_px);
   };
+  // Why a corner of the runway found was not reported, counted for the
+  // reason given when none is (the order of the checks below).
+  enum Rejection { kOutside, kGrazing, kSigma, kConfidence, kTrackGate, kRejectionCount };
+  std::array<int, kRejectionCount> rejected{};
   auto addCorner = [&](RunwayCorner c, const ImageLine& edge, double ef, const ImageLine& end, double nf) {
     Eigen::Matrix2d cov;
     const auto x = intersect(edge, end, &cov);
-    if (!x || !x->allFinite()) return;
-    if (!(x->x() >= 0.0 && x->x() <= width - 1.0 && x->y() >= 0.0 && x->y() <= height - 1.0)) return;
+    if (!x || !x->allFinite() || !(x->x() >= 0.0 && x->x() <= width - 1.0 && x->y() >= 0.0 && x->y() <= height - 1.0)) {
+      ++rejected[kOutside];
+      return;
+    }
     // The lines must cross at a well-conditioned angle.
     const double sin_angle = std::abs(edge.direction.x() * end.direction.y() - edge.direction.y() * end.direction.x());
-    if (sin_angle < std::sin(p.min_corner_angle_deg * kPi / 180.0)) return;
+    if (sin_angle < std::sin(p.min_corner_angle_deg * kPi / 180.0)) {
+      ++rejected[kGrazing];
+      return;
+    }
     CornerDetection d;
     d.corner = c;
     d.uv = *x;
@@ -1504,11 +1513,16 @@ Detection RunwayDetector::detect(const cv::Mat& input, const std::vector<CornerP
     // error: calibrating the reported covariance does not change which
     // corners are reported (and tune may share one detector run between
     // scales).
-    if (!(std::sqrt(Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d>(cov).eigenvalues()(1)) <= p.max_sigma_px))
+    if (!(std::sqrt(Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d>(cov).eigenvalues()(1)) <= p.max_sigma_px)) {
+      ++rejected[kSigma];
       return;
+    }
     d.cov_px2 = crossingCovariance(edge, end, lineVariance(edge, *x), lineVariance(end, *x));
     d.confidence = marking_factor * confidenceOf(h, ef, nf, p.min_contrast);
-    if (d.confidence < p.min_confidence) return;
+    if (d.confidence < p.min_confidence) {
+      ++rejected[kConfidence];
+      return;
+    }
     // The tracking gate reads the covariance before the shared lines'
     // multiplicities (which depend on the corners that pass it): stricter
     // than the filter's own gate on the reported covariance.
@@ -1516,7 +1530,10 @@ Detection RunwayDetector::detect(const cv::Mat& input, const std::vector<CornerP
       if (pr.corner == c) {
         const Vector2d e = d.uv - pr.uv;
         const double m2 = e.dot((pr.cov_px2 + d.cov_px2).inverse() * e);
-        if (!(m2 <= p.track_sigma_scale * p.track_sigma_scale)) return;
+        if (!(m2 <= p.track_sigma_scale * p.track_sigma_scale)) {
+          ++rejected[kTrackGate];
+          return;
+        }
       }
     found.push_back({d, &edge, &end});
   };
@@ -1541,7 +1558,10 @@ Detection RunwayDetector::detect(const cv::Mat& input, const std::vector<CornerP
   if (out.corners.size() >= 2) {
     const auto* nl = out.find(RunwayCorner::NearLeft);
     const auto* nr = out.find(RunwayCorner::NearRight);
-    if (nl && nr && (nr->uv - nl->uv).norm() < p.min_width_px) out.corners.clear();
+    if (nl && nr && (nr->uv - nl->uv).norm() < p.min_width_px) {
+      out.corners.clear();
+      return finish("runway found but its near end narrower than min_width_px");
+    }
     // Seen from the approach the far end is farther, so narrower, than the
     // near one, by the ratio of their ranges (0.87 for a 3 km runway from
     // 20 km): a quadrilateral as wide at both ends is not a runway (8x8 JPEG
@@ -1553,7 +1573,16 @@ Detection RunwayDetector::detect(const cv::Mat& input, const std::vector<CornerP
       return finish("both ends equally wide: not a runway seen from its approach");
     }
   }
-  return finish(out.corners.empty() ? "runway found but no corner inside the image" : "");
+  if (!out.corners.empty()) return finish("");
+  static constexpr std::array<const char*, kRejectionCount> kWhy = {
+      "outside the image", "edge and end line crossing under min_corner_angle_deg",
+      "fitted sigma over max_sigma_px", "confidence under min_confidence", "outside the tracking gate"};
+  std::string why = "runway found but no corner reported:";
+  for (int k = 0; k < kRejectionCount; ++k)
+    if (rejected[static_cast<std::size_t>(k)] > 0)
+      why += std::string(why.back() == ':' ? " " : ", ") + kWhy[static_cast<std::size_t>(k)] + " (" +
+             std::to_string(rejected[static_cast<std::size_t>(k)]) + ")";
+  return finish(why.back() == ':' ? "runway found but no end line crosses its edges" : why);
 }
 
 }  // namespace hybridnav::vision

@@ -3,6 +3,7 @@
 #include <Eigen/Eigenvalues>
 #include <Eigen/LU>
 #include <algorithm>
+#include <cctype>
 #include <atomic>
 #include <chrono>
 #include <cmath>
@@ -428,6 +429,7 @@ std::vector<std::vector<FrameResult>> runDetectors(const Sequence& sequence,
     r.time_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
     r.corners = std::move(detection.corners);
     r.tracking = detection.tracking;
+    r.reason = std::move(detection.reason);
     return r;
   };
   if (options.mode == EvaluationMode::Track) {
@@ -521,6 +523,24 @@ std::vector<MatchedCorner> matchedCorners(const std::vector<EvaluatedFrame>& fra
   return out;
 }
 
+std::string reasonCategory(const std::string& reason) {
+  if (reason.empty()) return "no reason given";
+  // Drop each " (N)" count, so that frames that failed the same checks count together.
+  std::string out;
+  for (std::size_t i = 0; i < reason.size(); ++i) {
+    if (reason[i] == ' ' && i + 2 < reason.size() && reason[i + 1] == '(') {
+      std::size_t j = i + 2;
+      while (j < reason.size() && std::isdigit(static_cast<unsigned char>(reason[j]))) ++j;
+      if (j > i + 2 && j < reason.size() && reason[j] == ')') {
+        i = j;
+        continue;
+      }
+    }
+    out += reason[i];
+  }
+  return out;
+}
+
 EvaluationSummary summarize(const std::vector<EvaluatedFrame>& frames, const StatsOptions& options) {
   EvaluationSummary s;
   s.options = options;
@@ -540,7 +560,7 @@ EvaluationSummary summarize(const std::vector<EvaluatedFrame>& frames, const Sta
       if (c < 0 || c >= kRunwayCornerCount) continue;
       if (!reported[c]) reported[c] = &d;  // a corner reported twice: the first counts
     }
-    bool any_visible = false;
+    bool any_visible = false, any_eligible = false;
     for (int c = 0; c < kRunwayCornerCount; ++c) {
       const TruthCorner& t = f.truth[c];
       const CornerDetection* d = reported[c];
@@ -558,6 +578,7 @@ EvaluationSummary summarize(const std::vector<EvaluatedFrame>& frames, const Sta
         all_visible.add(one);
         if (!wide) continue;
         ++s.corners_eligible;
+        any_eligible = true;
       } else {
         if (!d) continue;
         one.false_positives = 1;  // counted in every set it would belong to
@@ -567,6 +588,7 @@ EvaluationSummary summarize(const std::vector<EvaluatedFrame>& frames, const Sta
       corners[c].add(one);
       (pastThreshold(f.truth) ? past : approach).add(one);
     }
+    if (any_eligible && f.result.corners.empty()) ++s.missed_by_reason[reasonCategory(f.result.reason)];
     if (!any_visible) {
       ++s.frames_without_runway;
       if (!f.result.corners.empty()) ++s.false_detection_frames;

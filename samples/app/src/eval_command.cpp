@@ -146,7 +146,14 @@ std::string summaryJson(const EvaluationSummary& s, const RunInfo& info) {
       << "\": " << statsJson(s.by_corner[c]);
   o << "},\n \"frames_without_runway\": " << s.frames_without_runway
     << ", \"false_detection_frames\": " << s.false_detection_frames
-    << ", \"four_corner_frames\": " << s.four_corner_frames << ", \"four_corner_rate\": " << jsonNumber(s.four_corner_rate)
+    << ", \"four_corner_frames\": " << s.four_corner_frames << ", \"four_corner_rate\": " << jsonNumber(s.four_corner_rate);
+  o << ",\n \"missed_by_reason\": {";
+  bool first_reason = true;
+  for (const auto& [reason, count] : s.missed_by_reason) {
+    o << (first_reason ? "" : ", ") << "\"" << jsonEscape(reason) << "\": " << count;
+    first_reason = false;
+  }
+  o << "}"
     << ",\n \"time_ms_mean\": " << jsonNumber(s.time_ms_mean) << ", \"time_ms_p95\": " << jsonNumber(s.time_ms_p95)
     << ", \"time_ms_max\": " << jsonNumber(s.time_ms_max) << ", \"tracking_frames\": " << s.tracking_frames
     << ",\n \"visibility\": \"" << jsonEscape(info.visibility) << "\", \"mode\": \"" << info.mode << "\"";
@@ -231,7 +238,16 @@ std::string reportMarkdown(const EvaluationSummary& s, const RunInfo& info, cons
     << fixed(s.options.min_width_px, 0) << " px): " << s.four_corner_detected << " of " << s.four_corner_frames
     << " frames (" << percent(s.four_corner_rate, 1) << ")\n"
     << "- frames without runway (no corner visible): " << s.frames_without_runway
-    << ", with a (false) detection: " << s.false_detection_frames << "\n"
+    << ", with a (false) detection: " << s.false_detection_frames << "\n";
+  long missed = 0;
+  for (const auto& entry : s.missed_by_reason) missed += entry.second;
+  o << "- frames with an eligible corner and none reported: " << missed;
+  const char* separator = " (";
+  for (const auto& [reason, count] : s.missed_by_reason) {
+    o << separator << reason << ": " << count;
+    separator = "; ";
+  }
+  o << (missed > 0 ? ")" : "") << "\n"
     << "- detection time per frame: mean " << fixed(s.time_ms_mean, 1) << " ms, p95 " << fixed(s.time_ms_p95, 1)
     << " ms, max " << fixed(s.time_ms_max, 1) << " ms (image decoding excluded); wall " << fixed(info.wall_s, 1)
     << " s\n";

@@ -38,6 +38,7 @@
 #include <array>
 #include <functional>
 #include <limits>
+#include <map>
 #include <opencv2/core/mat.hpp>
 #include <stdexcept>
 #include <string>
@@ -80,6 +81,7 @@ struct FrameResult {
   std::vector<CornerDetection> corners;
   bool tracking = false;
   double time_ms = 0.0;  ///< detect() wall time, image decoding excluded
+  std::string reason;    ///< Detection::reason of the result kept: where the search stopped when nothing was reported
 };
 
 /// A frame with its ground truth and detections: what summarize() reads.
@@ -187,6 +189,9 @@ struct EvaluationSummary {
   long four_corner_frames = 0;    ///< all four corners visible, runway at least min_width_px wide
   long four_corner_detected = 0;  ///< of those, all four reported
   double four_corner_rate = std::numeric_limits<double>::quiet_NaN();
+  /// Frames with an eligible corner and no corner reported, by the
+  /// detector's reason (Detection::reason): which stage a tuning should look at.
+  std::map<std::string, long> missed_by_reason;
   long tracking_frames = 0;  ///< frames detected with a prior
   double time_ms_mean = std::numeric_limits<double>::quiet_NaN();
   double time_ms_p95 = std::numeric_limits<double>::quiet_NaN();
@@ -194,6 +199,10 @@ struct EvaluationSummary {
 };
 
 EvaluationSummary summarize(const std::vector<EvaluatedFrame>& frames, const StatsOptions& options = {});
+
+/// A detector's reason without its counts (each " (N)" dropped; "no reason
+/// given" when empty): the key of EvaluationSummary::missed_by_reason.
+std::string reasonCategory(const std::string& reason);
 
 /// One reported corner matched to its ground truth (detections.csv rows).
 struct MatchedCorner {
