@@ -350,6 +350,14 @@ struct CornerDetectionMembers {
 };
 static_assert(sizeof(CornerDetectionMembers) == sizeof(vision::CornerDetection),
               "CornerDetection has another member: add it to encodeResults/decodeResults");
+struct FrameResultMembers {
+  std::vector<vision::CornerDetection> corners;
+  bool tracking;
+  double time_ms;
+  std::string reason;
+};
+static_assert(sizeof(FrameResultMembers) == sizeof(vision::FrameResult),
+              "FrameResult has another member: add it to encodeResults/decodeResults");
 
 template <typename T>
 void append(std::string& bytes, const T& value) {
@@ -373,6 +381,8 @@ std::string encodeResults(const std::vector<std::vector<vision::FrameResult>>& r
     for (const vision::FrameResult& f : per_detector) {
       append(bytes, static_cast<std::uint8_t>(f.tracking));
       append(bytes, f.time_ms);
+      append(bytes, static_cast<std::uint64_t>(f.reason.size()));
+      bytes.append(f.reason);
       append(bytes, static_cast<std::uint64_t>(f.corners.size()));
       for (const vision::CornerDetection& c : f.corners) {
         append(bytes, static_cast<std::int32_t>(c.corner));
@@ -393,6 +403,10 @@ std::vector<std::vector<vision::FrameResult>> decodeResults(const std::string& b
     for (vision::FrameResult& f : per_detector) {
       f.tracking = take<std::uint8_t>(bytes, at) != 0;
       f.time_ms = take<double>(bytes, at);
+      const auto reason_size = take<std::uint64_t>(bytes, at);
+      if (reason_size > bytes.size() - at) throw std::runtime_error("detector results: truncated message");
+      f.reason.assign(bytes, at, reason_size);
+      at += reason_size;
       f.corners.resize(take<std::uint64_t>(bytes, at));
       for (vision::CornerDetection& c : f.corners) {
         c.corner = static_cast<vision::RunwayCorner>(take<std::int32_t>(bytes, at));
