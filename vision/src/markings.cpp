@@ -518,6 +518,9 @@ bool moveToSideStripesStart(const ImageLine& left, const ImageLine& right, Image
   const double sigma = std::hypot(tau / std::sqrt(12.0), 0.5 * std::hypot(sl, sr), kSidesBeginSigmaPx);
   const double cos_n = std::abs(near_line.normal().dot(f.axis));
   near_line.centroid = f.mid + 0.5 * tau * f.axis;
+  // Replaced, not added to: the moved line's offset is the interval's middle,
+  // not the pavement fit's (whose own offset error, a fraction of a pixel, is
+  // inside the interval's spread); its direction and that variance stay.
   near_line.var_offset_px2 = std::pow(sigma * cos_n, 2);
   ev.near_moved_to_sides = true;
   ev.near_moved = true;
