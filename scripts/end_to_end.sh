@@ -23,8 +23,9 @@
 # Defaults: 20 runs (5 per visibility category; -c 0: none), 12 draws of the detector's
 # error model (a geometry campaign takes seconds), DIR = results/end_to_end,
 # HYBRIDNAV = build/bin/hybridnav. A campaign whose summary.json exists and that ran with
-# the same arguments (DIR/NAME.args) is kept (-f: run every campaign again); the report
-# shows only this invocation's campaigns. -a only assembles DIR/report.md. -B DEG
+# the same arguments (DIR/NAME.args; a folder of an older script has none, so all run
+# again) is kept (-f: run every campaign again); the report shows only this invocation's
+# campaigns. DIR may not contain white space. -a only assembles DIR/report.md. -B DEG
 # gives every campaign a camera misalignment drawn per run (one sigma per
 # axis, video.boresight_sigma_deg, estimated by the filter): each image run
 # then sees its own frames, not the same ones. An image run
@@ -42,7 +43,7 @@ force=0
 assemble_only=0
 boresight=""
 invocation="scripts/end_to_end.sh $*"
-usage() { sed -n '2,32p' "$0" | sed 's/^# \{0,1\}//'; }
+usage() { sed -n '2,33p' "$0" | sed 's/^# \{0,1\}//'; }
 while getopts "n:c:r:o:b:B:fah" opt; do
   case "$opt" in
     n) runs="$OPTARG" ;;
@@ -67,6 +68,9 @@ command -v python3 >/dev/null || { echo "end_to_end.sh: python3 is needed" >&2; 
   { echo "end_to_end.sh: -B '$boresight': accepted a camera misalignment in degrees, e.g. 0.05" >&2; exit 2; }
 common=()
 [[ -n "$boresight" ]] && common=(--set "video.boresight_sigma_deg=$boresight")
+[[ "$out" =~ [[:space:]] ]] && { echo "end_to_end.sh: -o '$out': accepted a folder path without white space" >&2; exit 2; }
+[[ "$assemble_only" == 0 || -f "$out/commands.txt" ]] ||
+  { echo "end_to_end.sh: $out/commands.txt: not found (run without -a first)" >&2; exit 2; }
 mkdir -p "$out"
 commands="$out/commands.txt"
 

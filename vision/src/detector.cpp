@@ -1494,6 +1494,7 @@ Detection RunwayDetector::detect(const cv::Mat& input, const std::vector<CornerP
   auto addCorner = [&](RunwayCorner c, const ImageLine& edge, double ef, const ImageLine& end, double nf) {
     Eigen::Matrix2d cov;
     const auto x = intersect(edge, end, &cov);
+    // Lines that do not cross (or not finitely) count with those crossing outside the image.
     if (!x || !x->allFinite() || !(x->x() >= 0.0 && x->x() <= width - 1.0 && x->y() >= 0.0 && x->y() <= height - 1.0)) {
       ++rejected[kOutside];
       return;
@@ -1575,7 +1576,7 @@ Detection RunwayDetector::detect(const cv::Mat& input, const std::vector<CornerP
   }
   if (!out.corners.empty()) return finish("");
   static constexpr std::array<const char*, kRejectionCount> kWhy = {
-      "outside the image", "edge and end line crossing under min_corner_angle_deg",
+      "no crossing inside the image", "edge and end line crossing under min_corner_angle_deg",
       "fitted sigma over max_sigma_px", "confidence under min_confidence", "outside the tracking gate"};
   std::string why = "runway found but no corner reported:";
   for (int k = 0; k < kRejectionCount; ++k)

@@ -635,6 +635,7 @@ PhotoRun runOnPhotographs(const std::string& images_dir, const std::vector<Photo
     const vision::Detection d = detector.detect(image);
     f.result.corners = d.corners;
     f.result.time_ms = d.time_ms;
+    f.result.reason = d.reason;
     run.frames.push_back(f);
     run.images.push_back(l.image);
     if (progress) progress(static_cast<double>(i + 1) / static_cast<double>(labels.size()));
