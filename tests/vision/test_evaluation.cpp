@@ -123,10 +123,6 @@ TEST_CASE("summary: frames missed are counted by the detector's reason", "[visio
   s = summarize(frames);
   REQUIRE(s.missed_by_reason.size() == 1);
   CHECK(s.missed_by_reason.at("no reason given") == 1);
-  CHECK(reasonCategory("runway found but no corner reported: fitted sigma over max_sigma_px (2), confidence under "
-                       "min_confidence (13)") ==
-        "runway found but no corner reported: fitted sigma over max_sigma_px, confidence under min_confidence");
-  CHECK(reasonCategory("kept (as is) (x)") == "kept (as is) (x)");
 }
 
 TEST_CASE("summary: eligibility, rates, gross, NEES, bins, false detections", "[vision][evaluation]") {

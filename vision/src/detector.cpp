@@ -1487,22 +1487,22 @@ Detection RunwayDetector::detect(const cv::Mat& input, const std::vector<CornerP
   auto lineVariance = [&](const ImageLine& l, const Vector2d& x) {
     return p.covariance_scale * l.perpendicularVariance(x) + l.modelVariance(x, p.line_model_sigma_px);
   };
-  // Why a corner of the runway found was not reported, counted for the
-  // reason given when none is (the order of the checks below).
+  // Which checks the runway's corners failed (the order of the checks
+  // below), named in the reason when none is reported.
   enum Rejection { kOutside, kGrazing, kSigma, kConfidence, kTrackGate, kRejectionCount };
-  std::array<int, kRejectionCount> rejected{};
+  std::array<bool, kRejectionCount> rejected{};
   auto addCorner = [&](RunwayCorner c, const ImageLine& edge, double ef, const ImageLine& end, double nf) {
     Eigen::Matrix2d cov;
     const auto x = intersect(edge, end, &cov);
     // Lines that do not cross (or not finitely) count with those crossing outside the image.
     if (!x || !x->allFinite() || !(x->x() >= 0.0 && x->x() <= width - 1.0 && x->y() >= 0.0 && x->y() <= height - 1.0)) {
-      ++rejected[kOutside];
+      rejected[kOutside] = true;
       return;
     }
     // The lines must cross at a well-conditioned angle.
     const double sin_angle = std::abs(edge.direction.x() * end.direction.y() - edge.direction.y() * end.direction.x());
     if (sin_angle < std::sin(p.min_corner_angle_deg * kPi / 180.0)) {
-      ++rejected[kGrazing];
+      rejected[kGrazing] = true;
       return;
     }
     CornerDetection d;
@@ -1515,13 +1515,13 @@ Detection RunwayDetector::detect(const cv::Mat& input, const std::vector<CornerP
     // corners are reported (and tune may share one detector run between
     // scales).
     if (!(std::sqrt(Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d>(cov).eigenvalues()(1)) <= p.max_sigma_px)) {
-      ++rejected[kSigma];
+      rejected[kSigma] = true;
       return;
     }
     d.cov_px2 = crossingCovariance(edge, end, lineVariance(edge, *x), lineVariance(end, *x));
     d.confidence = marking_factor * confidenceOf(h, ef, nf, p.min_contrast);
     if (d.confidence < p.min_confidence) {
-      ++rejected[kConfidence];
+      rejected[kConfidence] = true;
       return;
     }
     // The tracking gate reads the covariance before the shared lines'
@@ -1532,7 +1532,7 @@ Detection RunwayDetector::detect(const cv::Mat& input, const std::vector<CornerP
         const Vector2d e = d.uv - pr.uv;
         const double m2 = e.dot((pr.cov_px2 + d.cov_px2).inverse() * e);
         if (!(m2 <= p.track_sigma_scale * p.track_sigma_scale)) {
-          ++rejected[kTrackGate];
+          rejected[kTrackGate] = true;
           return;
         }
       }
@@ -1578,12 +1578,11 @@ Detection RunwayDetector::detect(const cv::Mat& input, const std::vector<CornerP
   static constexpr std::array<const char*, kRejectionCount> kWhy = {
       "no crossing inside the image", "edge and end line crossing under min_corner_angle_deg",
       "fitted sigma over max_sigma_px", "confidence under min_confidence", "outside the tracking gate"};
-  std::string why = "runway found but no corner reported:";
-  for (int k = 0; k < kRejectionCount; ++k)
-    if (rejected[static_cast<std::size_t>(k)] > 0)
-      why += std::string(why.back() == ':' ? " " : ", ") + kWhy[static_cast<std::size_t>(k)] + " (" +
-             std::to_string(rejected[static_cast<std::size_t>(k)]) + ")";
-  return finish(why.back() == ':' ? "runway found but no end line crosses its edges" : why);
+  std::string why;
+  for (std::size_t k = 0; k < kWhy.size(); ++k)
+    if (rejected[k]) why += (why.empty() ? "" : ", ") + std::string(kWhy[k]);
+  return finish(why.empty() ? "runway found but no end line crosses its edges"
+                            : "runway found but no corner reported: " + why);
 }
 
 }  // namespace hybridnav::vision

@@ -3,7 +3,6 @@
 #include <Eigen/Eigenvalues>
 #include <Eigen/LU>
 #include <algorithm>
-#include <cctype>
 #include <atomic>
 #include <chrono>
 #include <cmath>
@@ -523,24 +522,6 @@ std::vector<MatchedCorner> matchedCorners(const std::vector<EvaluatedFrame>& fra
   return out;
 }
 
-std::string reasonCategory(const std::string& reason) {
-  if (reason.empty()) return "no reason given";
-  // Drop each " (N)" count, so that frames that failed the same checks count together.
-  std::string out;
-  for (std::size_t i = 0; i < reason.size(); ++i) {
-    if (reason[i] == ' ' && i + 2 < reason.size() && reason[i + 1] == '(') {
-      std::size_t j = i + 2;
-      while (j < reason.size() && std::isdigit(static_cast<unsigned char>(reason[j]))) ++j;
-      if (j > i + 2 && j < reason.size() && reason[j] == ')') {
-        i = j;
-        continue;
-      }
-    }
-    out += reason[i];
-  }
-  return out;
-}
-
 EvaluationSummary summarize(const std::vector<EvaluatedFrame>& frames, const StatsOptions& options) {
   EvaluationSummary s;
   s.options = options;
@@ -588,7 +569,8 @@ EvaluationSummary summarize(const std::vector<EvaluatedFrame>& frames, const Sta
       corners[c].add(one);
       (pastThreshold(f.truth) ? past : approach).add(one);
     }
-    if (any_eligible && f.result.corners.empty()) ++s.missed_by_reason[reasonCategory(f.result.reason)];
+    if (any_eligible && f.result.corners.empty())
+      ++s.missed_by_reason[f.result.reason.empty() ? std::string("no reason given") : f.result.reason];
     if (!any_visible) {
       ++s.frames_without_runway;
       if (!f.result.corners.empty()) ++s.false_detection_frames;

@@ -190,7 +190,8 @@ struct EvaluationSummary {
   long four_corner_detected = 0;  ///< of those, all four reported
   double four_corner_rate = std::numeric_limits<double>::quiet_NaN();
   /// Frames with an eligible corner and no corner reported, by the
-  /// detector's reason (Detection::reason): which stage a tuning should look at.
+  /// detector's reason (Detection::reason; "no reason given" when empty):
+  /// which stage a tuning should look at.
   std::map<std::string, long> missed_by_reason;
   long tracking_frames = 0;  ///< frames detected with a prior
   double time_ms_mean = std::numeric_limits<double>::quiet_NaN();
@@ -199,10 +200,6 @@ struct EvaluationSummary {
 };
 
 EvaluationSummary summarize(const std::vector<EvaluatedFrame>& frames, const StatsOptions& options = {});
-
-/// A detector's reason without its counts (each " (N)" dropped; "no reason
-/// given" when empty): the key of EvaluationSummary::missed_by_reason.
-std::string reasonCategory(const std::string& reason);
 
 /// One reported corner matched to its ground truth (detections.csv rows).
 struct MatchedCorner {
