@@ -12,7 +12,9 @@ image, taken as the reported ellipse's major axis, and across it): the
 detector's reported sigma and its error relative to it per range bin; the
 left-right correlation within a frame; and the autocorrelation of each
 corner's normalised error over 0.1 to 10 s, fitted by two first-order
-Gauss-Markov components and a white rest. Standard library only.
+Gauss-Markov components and a white rest; all of these about the error's mean
+per range bin, which the model carries as the detector's systematic part.
+Standard library only.
 """
 import argparse
 import csv
@@ -109,8 +111,14 @@ def main():
         b = (-a[1], a[0])
         var_a = a[0] * a[0] * uu + 2 * a[0] * a[1] * uv + a[1] * a[1] * vv
         var_b = b[0] * b[0] * uu + 2 * b[0] * b[1] * uv + b[1] * b[1] * vv
+        # The physical directions of the systematic part (fusion::CornerErrorProcess):
+        # along the edge towards the far end (up the image, v < 0, for a camera
+        # above the runway looking along it) and across it outward, the far-end
+        # direction turned +90 deg into the runway on the left, out of it on the right.
+        to_far = 1.0 if a[1] < 0 else -1.0
+        signs = (to_far, (-1.0 if side == 0 else 1.0) * to_far)
         samples.append((line, side, int(r["frame"]), float(r["t_s"]), bin_of(float(r["range_m"])),
-                        eu * a[0] + ev * a[1], eu * b[0] + ev * b[1], var_a, var_b))
+                        eu * a[0] + ev * a[1], eu * b[0] + ev * b[1], var_a, var_b, signs))
     if len(samples) < 100:
         fail(f"{args.video_csv}: {len(samples)} detections with a truth; accepted at least 100")
     frames = sorted({s[2]: s[3] for s in samples}.items())
@@ -127,10 +135,11 @@ def main():
     out = [f"# Corner error model fitted by scripts/corner_error_model.py to {len(samples)} detections",
            f"# of {args.video_csv}",
            f"# (frame period {dt:.3f} s; on the ground from {touchdown:g} s: {len(phases['ground'])} of them).",
-           "# Per range bin: the detector's reported sigma (reported_px, the same information",
+           "# Per range bin: the error's mean (mean_px: along towards the far end, across",
+           "# outward), the detector's reported sigma (reported_px, the same information",
            "# as its reported variances: 1 / sqrt(mean(1 / variance))), the error's sigma",
-           "# (sigma_px: that times the RMS of the error over the reported sigma), the",
-           "# left-right correlation of the normalised errors; counts in n.",
+           "# about its mean (sigma_px: that times the RMS of the error over the reported",
+           "# sigma), the left-right correlation of the normalised errors; counts in n.",
            "range_edges_m: [" + ", ".join(f"{e:g}" for e in edges) + "]"]
     fitted = {}
     for phase in ("air", "ground"):
@@ -160,22 +169,33 @@ def main():
 
 def describe(samples, line, axis, nbins, dt):
     """The YAML lines of one line's one axis, or None without a detection."""
-    # Errors in units of the detector's reported sigma of the same frame: its
-    # covariance follows its error (a poor line fit reports a larger one), so
-    # the error's size is modelled relative to what was reported.
-    norm2 = [0.0] * nbins
-    info = [0.0] * nbins
+    # The systematic part first: the mean error per bin in the physical
+    # directions (the same for the left and the right corner), px.
+    total = [0.0] * nbins
     n = [0] * nbins
     for s in samples:
         if s[0] == line:
-            var = max(s[7 + axis], 1e-12)
-            norm2[s[4]] += s[5 + axis] ** 2 / var
-            info[s[4]] += 1.0 / var
+            total[s[4]] += s[5 + axis] * s[9][axis]
             n[s[4]] += 1
     measured = [b for b in range(nbins) if n[b] > 0]
     if not measured:
         return None
     nearest = [min(measured, key=lambda m: abs(m - b)) for b in range(nbins)]  # empty bins: the nearest
+    mean = [total[m] / n[m] for m in nearest]
+
+    def error(s):  # the sample's error on this axis about the mean, edge frame
+        return s[5 + axis] - mean[s[4]] * s[9][axis]
+
+    # Errors in units of the detector's reported sigma of the same frame: its
+    # covariance follows its error (a poor line fit reports a larger one), so
+    # the error's size is modelled relative to what was reported.
+    norm2 = [0.0] * nbins
+    info = [0.0] * nbins
+    for s in samples:
+        if s[0] == line:
+            var = max(s[7 + axis], 1e-12)
+            norm2[s[4]] += error(s) ** 2 / var
+            info[s[4]] += 1.0 / var
     # The filter's information is the sum of 1 / variance: the constant sigma
     # that carries the same is 1 / sqrt(mean(1 / variance)); the error's
     # sigma is that times the RMS of the normalised error, so that the
@@ -185,7 +205,7 @@ def describe(samples, line, axis, nbins, dt):
     z = {}  # (side, frame) -> normalised error
     for s in samples:
         if s[0] == line:
-            z[(s[1], s[2])] = s[5 + axis] / math.sqrt(max(s[7 + axis], 1e-12))
+            z[(s[1], s[2])] = error(s) / math.sqrt(max(s[7 + axis], 1e-12))
     # Left-right correlation per bin, from the common and differential parts' variances.
     common, diff = [0.0] * nbins, [0.0] * nbins
     for s in samples:
@@ -216,6 +236,7 @@ def describe(samples, line, axis, nbins, dt):
         _, f1, t1, f2, t2 = best
         comps = [(f, t) for f, t in ((f1, t1), (f2, t2)) if f > 1e-3]
     return [f"    {AXES[axis]}:",
+            "      mean_px: [" + ", ".join(f"{v:+.4f}" for v in mean) + "]",
             "      sigma_px: [" + ", ".join(f"{v:.4f}" for v in sigma) + "]",
             "      reported_px: [" + ", ".join(f"{v:.4f}" for v in reported) + "]",
             "      pair_correlation: [" + ", ".join(f"{max(-1.0, min(1.0, v)):.3f}" for v in pair_rho) + "]",

@@ -64,6 +64,11 @@ void CornerErrorModel::validate() const {
         for (std::size_t i = 0; i < f.values->size(); ++i)
           requireRange(prefix + f.name + "." + std::to_string(i), (*f.values)[i], f.lo, f.hi, f.unit);
       }
+      if (!axis.mean_px.empty() && axis.mean_px.size() != bins())
+        failKey(prefix + "mean_px", static_cast<double>(axis.mean_px.size()),
+                std::to_string(bins()) + " values (one per range bin), or none");
+      for (std::size_t i = 0; i < axis.mean_px.size(); ++i)
+        requireRange(prefix + "mean_px." + std::to_string(i), axis.mean_px[i], -100.0, 100.0, "px");
       double total = 0.0;
       for (std::size_t j = 0; j < axis.components.size(); ++j) {
         const std::string key = prefix + "components." + std::to_string(j);
@@ -132,7 +137,19 @@ Eigen::Vector2d CornerErrorProcess::error(bool on_ground, int line, int side, do
                                                           sign * std::sqrt(0.5 * (1.0 - rho)) * z_[p][l][a][1]);
   }
   const auto [along_axis, across_axis] = edgeFrame(along);
-  return e[0] * along_axis + e[1] * across_axis;
+  Eigen::Vector2d out = e[0] * along_axis + e[1] * across_axis;
+  const auto& axes = model_.phases[p][l];
+  if (!axes[0].mean_px.empty() || !axes[1].mean_px.empty()) {
+    // The physical directions: `along` points to the near end from a far
+    // corner. With u right and v down, the edge towards the far end turned by
+    // +90 degrees points into the runway from its left edge and out of it
+    // from its right edge.
+    const Eigen::Vector2d to_far = (line == 0 ? 1.0 : -1.0) * along.normalized();
+    const Eigen::Vector2d outward = (side == 0 ? -1.0 : 1.0) * Eigen::Vector2d(-to_far.y(), to_far.x());
+    if (!axes[0].mean_px.empty()) out += axes[0].mean_px[b] * to_far;
+    if (!axes[1].mean_px.empty()) out += axes[1].mean_px[b] * outward;
+  }
+  return out;
 }
 
 }  // namespace hybridnav::fusion

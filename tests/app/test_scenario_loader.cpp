@@ -150,6 +150,14 @@ TEST_CASE("a corner error model loads into the geometry video; bad ones are name
   short_list.replace(short_list.find("[0.1, 0.8]"), 10, "[0.1]");
   rejects(short_list, "one per range bin");
   rejects(air_only + "extra: 1\n", "extra");
+  std::string with_mean = air_only;
+  with_mean.replace(with_mean.find("{sigma_px"), 1, "{mean_px: [0.0, -0.02], ");
+  CHECK(app::loadScenario(kApproach, {"video.noise_model=" + tempFile("corner_model_mean.yaml", with_mean)})
+            .scenario.video.corner_errors->phases[0][0][0]
+            .mean_px == std::vector<double>{0.0, -0.02});
+  std::string bad_mean = air_only;
+  bad_mean.replace(bad_mean.find("{sigma_px"), 1, "{mean_px: [0.0], ");
+  rejects(bad_mean, "air.near.along.mean_px");
   REQUIRE_THROWS_WITH(app::loadScenario(kApproach, {"video.noise_model=/nonexistent.yaml"}),
                       Catch::Contains("video.noise_model") && Catch::Contains("white, or a corner error model file"));
   REQUIRE_THROWS_WITH(app::loadScenario(kApproach, {"video.noise_model_seed=3"}),

@@ -124,6 +124,54 @@ TEST_CASE("corner errors: along and across the corner's edge in the image", "[vi
   CHECK(std::sqrt(across.varX()) == Approx(0.1).epsilon(0.02));
 }
 
+TEST_CASE("corner errors: the systematic part, towards the far end and outward, on both sides", "[video][noise]") {
+  // The far line on the roll-out: its edges 10 degrees from the image rows,
+  // the left one falling to the left from its far corner, the right one to
+  // the right (u right, v down). `along` points to the edge's near end.
+  const double c = std::cos(0.1745), s = std::sin(0.1745);
+  const Eigen::Vector2d to_near_left(-c, s), to_near_right(c, s);
+  const Eigen::Vector2d out_left(-s, -c), out_right(s, -c);  // up and away from the runway
+  CornerErrorModel m = testModel();
+  m.phases[1][1][0].mean_px = {0.0, 0.3};     // the far line seen farther
+  m.phases[1][1][1].mean_px = {0.0, -0.02};  // the runway seen narrower
+  CornerErrorProcess p(m, 17);
+  Moments along_l, across_l, along_r, across_r;
+  for (int k = 0; k < 100000; ++k) {
+    p.advance(0.5 * k);
+    const Eigen::Vector2d l = p.error(true, 1, 0, 3000.0, to_near_left), r = p.error(true, 1, 1, 3000.0, to_near_right);
+    along_l.add(-l.dot(to_near_left), 1.0);
+    across_l.add(l.dot(out_left), 1.0);
+    along_r.add(-r.dot(to_near_right), 1.0);
+    across_r.add(r.dot(out_right), 1.0);
+  }
+  // Means (xy / n with y = 1): the along part's slow 2 px leaves about 12000 independent samples.
+  CHECK(along_l.xy / along_l.n == Approx(0.3).margin(0.05));
+  CHECK(along_r.xy / along_r.n == Approx(0.3).margin(0.05));
+  CHECK(across_l.xy / across_l.n == Approx(-0.02).margin(0.002));
+  CHECK(across_r.xy / across_r.n == Approx(-0.02).margin(0.002));
+  // Nearer than 2 km the mean is zero, and the random part keeps its sigma about the mean.
+  CornerErrorProcess q(m, 19);
+  Moments near_across;
+  for (int k = 0; k < 50000; ++k) {
+    q.advance(0.5 * k);
+    near_across.add(q.error(true, 1, 0, 1000.0, to_near_left).dot(out_left), 1.0);
+  }
+  CHECK(near_across.xy / near_across.n == Approx(0.0).margin(0.006));
+  CHECK(std::sqrt(across_l.varX() - std::pow(across_l.xy / across_l.n, 2)) == Approx(0.1).epsilon(0.02));
+  // A near corner's `along` points to the far end: the same physical mean.
+  CornerErrorModel near = testModel();
+  near.phases[0][0][1].mean_px = {-0.05, -0.05};
+  CornerErrorProcess n(near, 23);
+  Moments near_out;
+  const Eigen::Vector2d to_far_left(0.6, -0.8);
+  const Eigen::Vector2d near_out_left(-0.8, -0.6);  // -(+90 deg turn of to_far_left)
+  for (int k = 0; k < 50000; ++k) {
+    n.advance(0.5 * k);
+    near_out.add(n.error(false, 0, 0, 1500.0, to_far_left).dot(near_out_left), 1.0);
+  }
+  CHECK(near_out.xy / near_out.n == Approx(-0.05).margin(0.003));
+}
+
 TEST_CASE("corner errors: the same seed draws the same errors; time may not go back", "[video][noise]") {
   CornerErrorProcess a(testModel(), 5), b(testModel(), 5), c(testModel(), 6);
   a.advance(1.0);
@@ -153,4 +201,6 @@ TEST_CASE("corner errors: a malformed model names its field", "[video][noise]") 
   fails([](CornerErrorModel& m) { m.phases[1][1][0].components.push_back({0.6, 1.0}); }, "sum of fractions");
   fails([](CornerErrorModel& m) { m.phases[0][1][1].sigma_px[0] = std::nan(""); }, "air.far.across.sigma_px.0");
   fails([](CornerErrorModel& m) { m.range_edges_m = {2000.0, 1000.0}; }, "ascending");
+  fails([](CornerErrorModel& m) { m.phases[1][1][1].mean_px = {0.1}; }, "ground.far.across.mean_px");
+  fails([](CornerErrorModel& m) { m.phases[1][1][1].mean_px = {0.1, std::nan("")}; }, "ground.far.across.mean_px.1");
 }

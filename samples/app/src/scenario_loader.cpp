@@ -178,6 +178,13 @@ void loadCornerErrorAxis(Config& c, const std::string& prefix, std::size_t bins,
              std::to_string(bins) + " (one per range bin: one more than range_edges_m)");
     *values = c.numbers(key, bins, {});
   }
+  // The systematic part is optional (models fitted before it have none).
+  if (const std::size_t n_mean = c.sequenceSize(prefix + ".mean_px"); n_mean != 0) {
+    if (n_mean != bins)
+      c.fail(prefix + ".mean_px", std::to_string(n_mean) + " values",
+             std::to_string(bins) + " (one per range bin: one more than range_edges_m), or none");
+    axis.mean_px = c.numbers(prefix + ".mean_px", bins, {});
+  }
   const std::size_t n = c.sequenceSize(prefix + ".components");
   for (std::size_t j = 0; j < n; ++j) {
     const std::string key = prefix + ".components." + std::to_string(j);

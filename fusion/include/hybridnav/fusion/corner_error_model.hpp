@@ -31,8 +31,14 @@
 /// first-order Gauss-Markov components (variance `fraction`, correlation
 /// time `tau_s`) and a white rest. Then each corner's error has variance
 /// s(r)^2, the pair correlation rho(r), and the autocorrelation
-/// sum_j fraction_j exp(-dt / tau_j). The filter is given `reported_px`,
-/// what the detector reported in the same bin, along and across the edge.
+/// sum_j fraction_j exp(-dt / tau_j). To that a detector's systematic error
+/// is added, `mean_px` per bin, in physical directions that are the same for
+/// the left and the right corner: along the edge towards the runway's far end
+/// and across it away from the runway (outward). A detector that sees the
+/// runway narrower than it is has a negative mean across; one that sees its
+/// far line farther, a positive mean along. The filter is given
+/// `reported_px`, what the detector reported in the same bin, along and
+/// across the edge.
 #include <Eigen/Core>
 #include <array>
 #include <cstdint>
@@ -53,6 +59,11 @@ struct CornerErrorAxis {
   /// errors in one frame (near -1 where the line's apparent width is wrong,
   /// near +1 where the whole line is off).
   std::vector<double> pair_correlation;
+  /// One per range bin, px, or empty (no systematic error): the error's mean,
+  /// along the edge towards the far end or across it outward (the same
+  /// physical direction for both corners of a line, unlike the random part's
+  /// edge frame). sigma_px is then the deviation about it.
+  std::vector<double> mean_px;
   struct Component {
     double fraction = 0.0;  ///< share of the variance, in [0, 1]
     double tau_s = 1.0;     ///< correlation time
@@ -98,7 +109,9 @@ class CornerErrorProcess {
   /// Moves every process to time t_s (>= the last time) and draws the frame's white parts.
   void advance(double t_s);
   /// The pixel error (u, v) of the corner on `line`, `side` at range_m, this
-  /// frame, for `along` the unit direction of its runway edge in the image.
+  /// frame, for `along` the direction in the image of its runway edge from
+  /// the corner towards the edge's other end (towards the far end for a near
+  /// corner, the near end for a far one: the sign places mean_px).
   Eigen::Vector2d error(bool on_ground, int line, int side, double range_m, const Eigen::Vector2d& along) const;
   const CornerErrorModel& model() const { return model_; }
 
