@@ -46,7 +46,7 @@ struct VideoGeometry {
   Eigen::Matrix3d C_b2e;
   Eigen::Matrix3d R_bore;  // exp(-[b x])
   std::optional<Slice> survey, boresight, bias;
-  Eigen::Vector2d bias_rad = Eigen::Vector2d::Zero();
+  Eigen::Vector2d bias_rad = Eigen::Vector2d::Zero();  // M b_m: the block's move of the angles
 };
 
 VideoGeometry videoGeometry(const VideoAngleModel& m, const InsState& nav, const Eigen::VectorXd& x,
@@ -57,7 +57,7 @@ VideoGeometry videoGeometry(const VideoAngleModel& m, const InsState& nav, const
   g.survey = layout.block(kSurveyBlock);
   g.boresight = layout.block(kBoresightBlock);
   if (!m.bias_block.empty()) g.bias = layout.block(m.bias_block);
-  if (g.bias) g.bias_rad = seg(x, *g.bias);
+  if (g.bias) g.bias_rad = m.bias_map * Eigen::Vector2d(seg(x, *g.bias));
   Eigen::Vector3d landmark_e = m.landmark_e;
   if (g.survey) landmark_e += m.survey_C_n2e * seg(x, *g.survey);
   g.C_b2e = g.estimate.C_w2e * g.estimate.q_b2w.toRotationMatrix();
@@ -129,7 +129,7 @@ Linearization VideoAngleModel::linearize(const InsState& nav, const Eigen::Vecto
         anglesWrtCamera(g.p_c) * skew(g.p_c) * geometry::leftJacobian(-Eigen::Vector3d(seg(x, *g.boresight)));
     column += 3;
   }
-  if (g.bias) lin.H.block(0, column, 2, 2).setIdentity();
+  if (g.bias) lin.H.block(0, column, 2, 2) = bias_map;
   return lin;
 }
 

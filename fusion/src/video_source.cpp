@@ -6,6 +6,7 @@
 #include <limits>
 #include <stdexcept>
 
+#include "hybridnav/fusion/corner_error_model.hpp"
 #include "hybridnav/fusion/random.hpp"
 #include "hybridnav/fusion/validation.hpp"
 #include "hybridnav/geometry/rotation.hpp"
@@ -58,6 +59,7 @@ void VideoSpec::validate() const {
   requireRange("video.landmark_sigma_m", landmark_sigma_m, 0.0, 1000.0, "m");
   requireRange("video.boresight_sigma_deg", boresight_sigma_rad * geometry::kRadToDeg, 0.0, 10.0, "deg");
   if (bias_sigma_px) requireRange("video.bias_sigma_px", *bias_sigma_px, 0.0, 100.0, "px");
+  requireRange("video.bias_fraction", bias_fraction, 0.0, 0.95, "");
   requireRange("video.bias_tau_s", bias_tau_s, 0.01, 1e6, "s");
   if (gate) gate->validate();
   if (corner_errors) corner_errors->validate();
@@ -131,22 +133,63 @@ PixelPrediction predictPixel(const FilterPrior& prior, const geometry::Camera& c
   return out;
 }
 
+bool hasMeasurementBias(const VideoSpec& spec, double sigma_px) {
+  return spec.model == VideoModelKind::Pinhole && (sigma_px > 0.0 || spec.bias_fraction > 0.0);
+}
+
 std::optional<BlockSpec> measurementBiasBlock(const VideoSpec& spec, const std::string& landmark, double sigma_px) {
-  if (!(sigma_px > 0.0) || spec.model != VideoModelKind::Pinhole) return std::nullopt;
-  const auto& k = spec.camera.intrinsics;
+  if (!hasMeasurementBias(spec, sigma_px)) return std::nullopt;
+  // Unit states: measurementBiasScale gives them their size and directions.
   BlockSpec b;
   b.name = kMeasurementBiasPrefix + landmark;
   b.x0 = Eigen::VectorXd::Zero(2);
-  b.sigma0 = Eigen::Vector2d(sigma_px / k.fx, sigma_px / k.fy);
+  b.sigma0 = Eigen::VectorXd::Ones(2);
   b.tau_s = spec.bias_tau_s;
   b.stationary_sigma = b.sigma0;
   return b;
 }
 
-Eigen::Matrix2d whitePart(const Eigen::Matrix2d& cov_px2, double sigma_b_px) {
+Eigen::Matrix2d measurementBiasScale(const VideoSpec& spec, const FilterPrior& prior, const PointE& landmark,
+                                     const Eigen::Matrix2d& cov_px2, double sigma_px) {
+  // The corner's runway edge in the image, towards the far end, from the
+  // filter's estimate: smooth from frame to frame (the reported ellipse's
+  // axis is not, where it is nearly round), so each state keeps its meaning.
+  Eigen::Vector2d along = Eigen::Vector2d::UnitX();
+  if (const auto line_side = cornerLineSide(landmark.name)) {
+    const bool near = (*line_side)[0] == 0;
+    const std::string other = std::string(near ? "far_" : "near_") + ((*line_side)[1] == 0 ? "left" : "right");
+    for (const PointE& c : runwayCorners_e(spec.runway)) {
+      if (c.name != other) continue;
+      const Eigen::Vector3d step_e = landmark.position_e + (c.position_e - landmark.position_e).normalized();
+      const Eigen::Vector3d p = landmarkInCamera(prior.estimate, spec.camera.mount, landmark.position_e);
+      const Eigen::Vector3d q = landmarkInCamera(prior.estimate, spec.camera.mount, step_e);
+      if (p.z() > 0.0 && q.z() > 0.0) {
+        const Eigen::Vector2d d = spec.camera.intrinsics.projectPinhole(q) - spec.camera.intrinsics.projectPinhole(p);
+        if (d.allFinite() && d.norm() > 0.0) along = (near ? 1.0 : -1.0) * d.normalized();
+      }
+    }
+  }
+  const Eigen::Vector2d across(-along.y(), along.x());
+  const Eigen::Matrix2d C = 0.5 * (cov_px2 + cov_px2.transpose());
+  const double k = spec.bias_fraction;
+  auto scale = [&](const Eigen::Vector2d& axis) {
+    const double reported2 = std::max(axis.dot(C * axis), 0.0);
+    return std::sqrt(k * k * reported2 + sigma_px * sigma_px);
+  };
+  Eigen::Matrix2d S;
+  S.col(0) = scale(along) * along;
+  S.col(1) = scale(across) * across;
+  return S;
+}
+
+Eigen::Matrix2d whitePart(const Eigen::Matrix2d& cov_px2, const Eigen::Matrix2d& scale_px) {
   const Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> eig(0.5 * (cov_px2 + cov_px2.transpose()));
+  const Eigen::Matrix2d slow = scale_px * scale_px.transpose();
   Eigen::Vector2d values = eig.eigenvalues();
-  for (int i = 0; i < 2; ++i) values[i] = std::max(values[i] - sigma_b_px * sigma_b_px, 0.25 * values[i]);
+  for (int i = 0; i < 2; ++i) {
+    const Eigen::Vector2d e = eig.eigenvectors().col(i);
+    values[i] = std::max(values[i] - e.dot(slow * e), 0.25 * values[i]);
+  }
   return eig.eigenvectors() * values.asDiagonal() * eig.eigenvectors().transpose();
 }
 
@@ -165,8 +208,14 @@ bool requestMeasurementBias(const VideoSpec& spec, const FilterPrior& prior, con
 MeasurementModel landmarkMeasurement(const VideoSpec& spec, const FilterPrior& prior, const PointE& landmark,
                                      const Eigen::Vector2d& uv_px, const Eigen::Matrix2d& cov_px2, double sigma_px,
                                      MeasurementBatch& batch) {
-  const bool bias = requestMeasurementBias(spec, prior, landmark.name, sigma_px, batch);
-  return videoMeasurementModel(spec, landmark, uv_px, bias ? whitePart(cov_px2, sigma_px) : cov_px2, bias);
+  if (!requestMeasurementBias(spec, prior, landmark.name, sigma_px, batch))
+    return videoMeasurementModel(spec, landmark, uv_px, cov_px2);
+  const Eigen::Matrix2d S = measurementBiasScale(spec, prior, landmark, cov_px2, sigma_px);
+  MeasurementModel m = videoMeasurementModel(spec, landmark, uv_px, whitePart(cov_px2, S), true);
+  Eigen::Matrix2d J_alpha_uv;
+  geometry::pixelToAngles(spec.camera.intrinsics, uv_px, &J_alpha_uv);
+  std::get<VideoAngleModel>(m).bias_map = J_alpha_uv * S;
+  return m;
 }
 
 MeasurementModel videoMeasurementModel(const VideoSpec& spec, const PointE& landmark, const Eigen::Vector2d& uv_px,

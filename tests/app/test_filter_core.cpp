@@ -14,7 +14,9 @@
 #include "hybridnav/fusion/ekf.hpp"
 #include "hybridnav/fusion/measurement.hpp"
 #include "hybridnav/fusion/simulation.hpp"
+#include "hybridnav/fusion/video_model.hpp"
 #include "hybridnav/fusion/video_source.hpp"
+#include "hybridnav/geometry/video_measurement.hpp"
 
 using namespace hybridnav;
 
@@ -213,4 +215,57 @@ TEST_CASE("the filter refuses an update older than its time, untouched", "[filte
   CHECK(filter.update("s", 10.25, lin).accepted());
   CHECK(filter.statistics().at("s").rejected_late == 2);
   CHECK(filter.statistics().at("s").accepted == 1);
+}
+
+TEST_CASE("a corner's error block lies along and across its edge, sized by the reported covariance",
+          "[app][filter_core][video]") {
+  fusion::VideoSpec spec = approach().scenario.video;
+  const auto& rw = spec.runway;
+  // 2 km before the threshold on the 3 deg glide, on the runway's axis, heading down it.
+  const fusion::earth::Geodetic threshold{rw.threshold_lat_rad, rw.threshold_lon_rad, rw.threshold_h_m};
+  const Eigen::Vector3d axis_n =
+      fusion::earth::nedOffset(threshold, {rw.end_lat_rad, rw.end_lon_rad, rw.end_h_m}).normalized();
+  const fusion::earth::Geodetic at =
+      fusion::earth::addNedOffset(threshold, -2000.0 * axis_n + Eigen::Vector3d(0.0, 0.0, -105.0));
+  fusion::FilterPrior prior;
+  prior.estimate = fusion::makeInsState(0.0, at, 70.0 * axis_n,
+                                        Eigen::Vector3d(0.0, -0.05, std::atan2(axis_n.y(), axis_n.x())));
+  const fusion::PointE far_left = spec.landmarkPoints()[2], near_left = spec.landmarkPoints()[0];
+  REQUIRE(far_left.name == "far_left");
+  REQUIRE(near_left.name == "near_left");
+  const auto pixel = [&](const Eigen::Vector3d& p_e) {
+    return spec.camera.intrinsics.projectPinhole(fusion::landmarkInCamera(prior.estimate, spec.camera.mount, p_e));
+  };
+  // The far-left corner's edge towards the far end points away from the near corner.
+  const Eigen::Vector2d to_far = (pixel(far_left.position_e) - pixel(near_left.position_e)).normalized();
+  const Eigen::Vector2d across(-to_far.y(), to_far.x());
+  // A detector's ellipse 1.5 px along that edge, 0.02 px across it.
+  const Eigen::Matrix2d cov = 2.25 * to_far * to_far.transpose() + 4e-4 * across * across.transpose();
+  spec.bias_fraction = 0.6;
+  const Eigen::Matrix2d S = fusion::measurementBiasScale(spec, prior, far_left, cov, 0.07);
+  CHECK(S.col(0).normalized().dot(to_far) == Approx(1.0).epsilon(1e-6));  // the edge at 1 m and at 1 km agree
+  CHECK(S.col(0).norm() == Approx(std::hypot(0.6 * 1.5, 0.07)).epsilon(1e-4));
+  CHECK(S.col(1).norm() == Approx(std::hypot(0.6 * 0.02, 0.07)).epsilon(1e-3));
+  CHECK(S.col(0).dot(S.col(1)) == Approx(0.0).margin(1e-12));
+  // The white part keeps what the block does not carry, at least a quarter of each axis.
+  const Eigen::Matrix2d W = fusion::whitePart(cov, S);
+  CHECK(to_far.dot(W * to_far) == Approx(2.25 - S.col(0).squaredNorm()).epsilon(1e-3));
+  CHECK(across.dot(W * across) == Approx(0.25 * 4e-4).epsilon(1e-3));
+  // Without the fraction the block is round: the same in any frame.
+  spec.bias_fraction = 0.0;
+  const Eigen::Matrix2d round = fusion::measurementBiasScale(spec, prior, far_left, cov, 0.07);
+  CHECK((round * round.transpose() - 0.0049 * Eigen::Matrix2d::Identity()).norm() < 1e-12);
+  // The measurement model maps the block's unit states through the pixel-to-angle Jacobian.
+  spec.bias_fraction = 0.6;
+  const fusion::StateLayout layout;  // no block yet: the model asks for its own
+  fusion::MeasurementBatch batch;
+  prior.layout = &layout;
+  const Eigen::Vector2d uv = pixel(far_left.position_e);
+  const auto model = fusion::landmarkMeasurement(spec, prior, far_left, uv, cov, 0.07, batch);
+  REQUIRE(batch.add_blocks.size() == 1);
+  CHECK(batch.add_blocks[0].name == "video.bias.far_left");
+  CHECK(batch.add_blocks[0].sigma0 == Eigen::Vector2d::Ones());
+  Eigen::Matrix2d J;
+  geometry::pixelToAngles(spec.camera.intrinsics, uv, &J);
+  CHECK((std::get<fusion::VideoAngleModel>(model).bias_map - J * S).norm() < 1e-15);
 }

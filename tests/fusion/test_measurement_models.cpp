@@ -147,7 +147,10 @@ TEST_CASE("wheel speed H: longitudinal speed, lever arm, scale state", "[models]
 TEST_CASE("pinhole video H: position angles twice, attitude, survey offset, boresight", "[models][jacobian]") {
   const InsState nav = approachState();
   const hybridnav::geometry::Runway runway = lfbo14R();
-  const Filter f = filterWith({constantBlock(kSurveyBlock, 3), constantBlock(kBoresightBlock, 3)});
+  std::vector<BlockSpec> blocks{constantBlock(kSurveyBlock, 3), constantBlock(kBoresightBlock, 3)};
+  for (const PointE& corner : runwayCorners_e(runway))
+    blocks.push_back(constantBlock(kMeasurementBiasPrefix + corner.name, 2));
+  const Filter f = filterWith(blocks);
   const Eigen::VectorXd x = errorState(f.layout());
   double worst = 0.0;
   for (const PointE& corner : runwayCorners_e(runway)) {
@@ -155,6 +158,9 @@ TEST_CASE("pinhole video H: position angles twice, attitude, survey offset, bore
     model.landmark_e = corner.position_e;
     model.mount = noseCamera();
     model.survey_C_n2e = thresholdFrame_n2e(runway);
+    // The corner's measurement-error block, along and across a slanted edge.
+    model.bias_block = kMeasurementBiasPrefix + corner.name;
+    model.bias_map << 3e-4, -1e-5, 1e-4, 2e-5;
     const Eigen::Vector2d alpha = model.predict(nav, x, f.layout());
     REQUIRE(alpha.allFinite());
     model.alpha_rad = alpha + Eigen::Vector2d(1e-4, -2e-4);

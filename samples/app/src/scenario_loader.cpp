@@ -256,6 +256,7 @@ void loadVideo(Config& c, const std::string& scenario_path, fusion::VideoSpec& v
   if (v.bias_sigma_px && !(*v.bias_sigma_px >= 0.0 && *v.bias_sigma_px <= 100.0))
     c.fail("video.bias_sigma_px", std::to_string(*v.bias_sigma_px), "range [0, 100] px");
   v.bias_tau_s = c.number("video.bias_tau_s", v.bias_tau_s, 0.01, 1e6, "s");
+  v.bias_fraction = c.number("video.bias_fraction", v.bias_fraction, 0.0, 0.95, "");
   if (const auto p = c.maybeNumber("video.gate_probability")) {
     fusion::GateConfig gate;
     gate.probability = *p;

@@ -45,8 +45,8 @@ Eigen::Vector3d landmarkInCamera(const InsState& state, const geometry::CameraMo
 /// The position angles thus enter twice: as a translation and as the tilt of
 /// the local vertical the attitude is measured from. The thesis' D.17-D.22
 /// keep the first only. With the landmark's measurement-error block b_m in
-/// the layout, h + b_m (d h / d b_m = I): a detector's error correlated from
-/// frame to frame, which a white R would average away.
+/// the layout, h + M b_m (d h / d b_m = M, `bias_map`): a detector's error
+/// correlated from frame to frame, which a white R would average away.
 struct VideoAngleModel {
   Eigen::Vector3d landmark_e = Eigen::Vector3d::Zero();  ///< landmark position of the aerodrome data, ECEF m
   geometry::CameraMount mount;                           ///< lever arm and boresight of the camera on the body
@@ -54,6 +54,10 @@ struct VideoAngleModel {
   Eigen::Matrix2d cov_rad2 = Eigen::Matrix2d::Identity();
   Eigen::Matrix3d survey_C_n2e = Eigen::Matrix3d::Identity();  ///< NED frame of the survey offset's components
   std::string bias_block;  ///< the measurement-error block of this landmark; empty or absent: none
+  /// d alpha / d b_m: how the block's two states move the measured angles
+  /// (the identity for states in angles; fusion::landmarkMeasurement puts
+  /// them along and across the corner's runway edge, in units of their scale).
+  Eigen::Matrix2d bias_map = Eigen::Matrix2d::Identity();
 
   Eigen::VectorXd predict(const InsState& nav, const Eigen::VectorXd& x, const StateLayout& layout) const;
   Linearization linearize(const InsState& nav, const Eigen::VectorXd& x, const StateLayout& layout) const;

@@ -82,12 +82,22 @@ struct VideoSpec {
   double boresight_sigma_rad = 0.0;
   /// The slowly varying part of the measurement error the filter models per
   /// landmark (a Gauss-Markov block "video.bias.<name>" of this stationary
-  /// one-sigma per image axis, px, and correlation time): none when unset
+  /// one-sigma, px, along and across the corner's runway edge in the image,
+  /// with bias_fraction below, and correlation time): none when unset
   /// or zero. The geometry simulator's noise is white; a detector's is not
   /// (its error follows the scene's sub-pixel phase from frame to frame), so
   /// the image source sets its measured default when unset.
   std::optional<double> bias_sigma_px;
   double bias_tau_s = 5.0;
+  /// The share of the reported sigma, along and across each corner's runway
+  /// edge in the image, that the block carries as well: its one-sigma per
+  /// axis is sqrt((bias_fraction sigma_reported)^2 + bias_sigma_px^2). A
+  /// detector places a corner 10 to 100 times less well along the edge than
+  /// across it on the roll-out, and its slow error follows (docs/end_to_end.md);
+  /// a block of one size for both axes either misses the one or frees the other.
+  /// Measured on 14L it trades approach accuracy for roll-out accuracy, so 0
+  /// (the round block of bias_sigma_px) is the default.
+  double bias_fraction = 0.0;
   std::optional<GateConfig> gate;  ///< std::nullopt: the filter's default
   bool errors = true;              ///< noise and per-run errors (with sim.errors)
   geometry::Camera camera;
@@ -129,14 +139,23 @@ struct PixelPrediction {
 PixelPrediction predictPixel(const FilterPrior& prior, const geometry::Camera& camera, const Eigen::Vector3d& landmark_e,
                              const Eigen::Matrix3d& survey_C_n2e);
 
-/// The measurement-error block of a landmark (bias_sigma_px > 0), in camera
-/// angles: the pixel sigma over the focal lengths.
+/// The measurement-error block of a landmark (bias_sigma_px or
+/// bias_fraction > 0, pinhole model): two unit Gauss-Markov states, which
+/// measurementBiasScale sizes and points along and across the corner's edge.
 std::optional<BlockSpec> measurementBiasBlock(const VideoSpec& spec, const std::string& landmark, double sigma_px);
 
+/// The block's states in pixels at this measurement: column 0 along the
+/// corner's runway edge (towards the far end; in the image of the filter's
+/// estimate), column 1 across it, each of length sqrt((bias_fraction
+/// sigma_reported)^2 + sigma_px^2) where sigma_reported is cov_px2's sigma
+/// along that column; u and v for a landmark that is not a runway corner.
+Eigen::Matrix2d measurementBiasScale(const VideoSpec& spec, const FilterPrior& prior, const PointE& landmark,
+                                     const Eigen::Matrix2d& cov_px2, double sigma_px);
+
 /// The white part of a measured pixel covariance once its slowly varying
-/// part (sigma_b per axis, a state) is taken out: each eigenvalue less
-/// sigma_b^2, at least a quarter of itself (the total stays the reported one).
-Eigen::Matrix2d whitePart(const Eigen::Matrix2d& cov_px2, double sigma_b_px);
+/// part (scale_px scale_px^T, a state) is taken out: each eigenvalue less
+/// that part's variance along its eigenvector, at least a quarter of itself.
+Eigen::Matrix2d whitePart(const Eigen::Matrix2d& cov_px2, const Eigen::Matrix2d& scale_px);
 
 /// Appends to `batch` the landmark's measurement-error block when the filter
 /// has none yet; true when the landmark's measurements should use it.
