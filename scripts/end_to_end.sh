@@ -23,7 +23,8 @@
 # Defaults: 20 runs (5 per visibility category; -c 0: none), 12 draws of the detector's
 # error model (a geometry campaign takes seconds), DIR = results/end_to_end,
 # HYBRIDNAV = build/bin/hybridnav. A campaign whose summary.json exists and that ran with
-# the same arguments (DIR/NAME.args; a folder of an older script has none, so all run
+# the same arguments, the same binary (its --version) and the same content of the files
+# they name (DIR/NAME.args; a folder of an older script has none or another, so all run
 # again) is kept (-f: run every campaign again); the report shows only this invocation's
 # campaigns. DIR may not contain white space. -a only assembles DIR/report.md. -B DEG
 # gives every campaign a camera misalignment drawn per run (one sigma per
@@ -43,7 +44,7 @@ force=0
 assemble_only=0
 boresight=""
 invocation="scripts/end_to_end.sh $*"
-usage() { sed -n '2,33p' "$0" | sed 's/^# \{0,1\}//'; }
+usage() { sed -n '2,34p' "$0" | sed 's/^# \{0,1\}//'; }
 while getopts "n:c:r:o:b:B:fah" opt; do
   case "$opt" in
     n) runs="$OPTARG" ;;
@@ -79,9 +80,16 @@ campaign() {  # name, arguments of montecarlo
   shift
   set -- "$@" "${common[@]}"
   echo "$bin montecarlo --out $out/$name $*" >>"$commands"  # kept or run, it is what the report shows
-  # A campaign is kept only when it ran with these very arguments (DIR/NAME.args):
-  # results of other arguments (another -n, -c or -B) are run again, never relabelled.
-  local args="$*"
+  # A campaign is kept only when it ran with these very arguments, this very binary
+  # (its --version names the commit) and the same content of every file an argument
+  # names (an error model refitted to new detections): DIR/NAME.args. Results of
+  # anything else are run again, never relabelled.
+  local args="$*" a f
+  args+=$'\n'"$("$bin" --version)"
+  for a in "$@"; do
+    f="${a#*=}"
+    [[ -f "$f" ]] && args+=$'\n'"$(sha256sum "$f")"
+  done
   if [[ "$force" == 0 && -f "$out/$name/summary.json" && -f "$out/$name.args" && "$(cat "$out/$name.args")" == "$args" ]]; then
     echo "== $name: kept" >&2
     return 0
