@@ -172,13 +172,20 @@ Eigen::Matrix2d measurementBiasScale(const VideoSpec& spec, const FilterPrior& p
   const Eigen::Vector2d across(-along.y(), along.x());
   const Eigen::Matrix2d C = 0.5 * (cov_px2 + cov_px2.transpose());
   const double k = spec.bias_fraction;
-  auto scale = [&](const Eigen::Vector2d& axis) {
-    const double reported2 = std::max(axis.dot(C * axis), 0.0);
-    return std::sqrt(k * k * reported2 + sigma_px * sigma_px);
-  };
+  // The reported variance along the edge, and across it given the along
+  // position (1 / n' C^-1 n): the detector's ellipse lies 1 to 3 degrees off
+  // the projected edge, and at an axis ratio of 75 the plain n' C n across
+  // it would take 15 times the across variance from the along one.
+  const double along2 = std::max(along.dot(C * along), 0.0);
+  double across2 = std::max(across.dot(C * across), 0.0);
+  if (const Eigen::LDLT<Eigen::Matrix2d> ldlt(C); ldlt.info() == Eigen::Success && ldlt.isPositive()) {
+    const double info = across.dot(ldlt.solve(across));
+    if (std::isfinite(info) && info > 0.0) across2 = 1.0 / info;
+  }
+  auto scale = [&](double reported2) { return std::sqrt(k * k * reported2 + sigma_px * sigma_px); };
   Eigen::Matrix2d S;
-  S.col(0) = scale(along) * along;
-  S.col(1) = scale(across) * across;
+  S.col(0) = scale(along2) * along;
+  S.col(1) = scale(across2) * across;
   return S;
 }
 

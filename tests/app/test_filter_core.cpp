@@ -247,6 +247,15 @@ TEST_CASE("a corner's error block lies along and across its edge, sized by the r
   CHECK(S.col(0).norm() == Approx(std::hypot(0.6 * 1.5, 0.07)).epsilon(1e-4));
   CHECK(S.col(1).norm() == Approx(std::hypot(0.6 * 0.02, 0.07)).epsilon(1e-3));
   CHECK(S.col(0).dot(S.col(1)) == Approx(0.0).margin(1e-12));
+  // The ellipse 3 degrees off the edge, as the detector's are: the across
+  // state takes the across sigma given the along position (0.020 px), not
+  // the 0.081 px the elongated ellipse spans across the edge.
+  const Eigen::Rotation2Dd tilt(3.0 * M_PI / 180.0);
+  const Eigen::Matrix2d tilted = tilt.toRotationMatrix() * cov * tilt.toRotationMatrix().transpose();
+  REQUIRE(std::sqrt(across.dot(tilted * across)) > 0.08);
+  const Eigen::Matrix2d S_tilted = fusion::measurementBiasScale(spec, prior, far_left, tilted, 0.07);
+  CHECK(S_tilted.col(1).norm() == Approx(std::hypot(0.6 * 0.02, 0.07)).epsilon(1e-3));
+  CHECK(S_tilted.col(0).norm() == Approx(std::hypot(0.6 * 1.5, 0.07)).epsilon(2e-3));
   // The white part keeps what the block does not carry, at least a quarter of each axis.
   const Eigen::Matrix2d W = fusion::whitePart(cov, S);
   CHECK(to_far.dot(W * to_far) == Approx(2.25 - S.col(0).squaredNorm()).epsilon(1e-3));

@@ -133,7 +133,7 @@ TEST_CASE("corner errors: the systematic part, towards the far end and outward, 
   const Eigen::Vector2d out_left(-s, -c), out_right(s, -c);  // up and away from the runway
   CornerErrorModel m = testModel();
   m.phases[1][1][0].mean_px = {0.0, 0.3};     // the far line seen farther
-  m.phases[1][1][1].mean_px = {0.0, -0.02};  // the runway seen narrower
+  m.phases[1][1][1].mean_px = {0.0, -0.05};  // the runway seen narrower
   CornerErrorProcess p(m, 17);
   Moments along_l, across_l, along_r, across_r;
   for (int k = 0; k < 100000; ++k) {
@@ -147,8 +147,8 @@ TEST_CASE("corner errors: the systematic part, towards the far end and outward, 
   // Means (xy / n with y = 1): the along part's slow 2 px leaves about 12000 independent samples.
   CHECK(along_l.xy / along_l.n == Approx(0.3).margin(0.05));
   CHECK(along_r.xy / along_r.n == Approx(0.3).margin(0.05));
-  CHECK(across_l.xy / across_l.n == Approx(-0.02).margin(0.002));
-  CHECK(across_r.xy / across_r.n == Approx(-0.02).margin(0.002));
+  CHECK(across_l.xy / across_l.n == Approx(-0.05).margin(0.002));
+  CHECK(across_r.xy / across_r.n == Approx(-0.05).margin(0.002));
   // Nearer than 2 km the mean is zero, and the random part keeps its sigma about the mean.
   CornerErrorProcess q(m, 19);
   Moments near_across;
@@ -157,7 +157,9 @@ TEST_CASE("corner errors: the systematic part, towards the far end and outward, 
     near_across.add(q.error(true, 1, 0, 1000.0, to_near_left).dot(out_left), 1.0);
   }
   CHECK(near_across.xy / near_across.n == Approx(0.0).margin(0.006));
+  // About the mean, not about zero (0.112 px with the mean in).
   CHECK(std::sqrt(across_l.varX() - std::pow(across_l.xy / across_l.n, 2)) == Approx(0.1).epsilon(0.02));
+  CHECK(std::sqrt(across_l.varX()) == Approx(std::hypot(0.1, 0.05)).epsilon(0.02));
   // A near corner's `along` points to the far end: the same physical mean.
   CornerErrorModel near = testModel();
   near.phases[0][0][1].mean_px = {-0.05, -0.05};

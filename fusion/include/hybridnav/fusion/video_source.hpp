@@ -148,7 +148,9 @@ std::optional<BlockSpec> measurementBiasBlock(const VideoSpec& spec, const std::
 /// corner's runway edge (towards the far end; in the image of the filter's
 /// estimate), column 1 across it, each of length sqrt((bias_fraction
 /// sigma_reported)^2 + sigma_px^2) where sigma_reported is cov_px2's sigma
-/// along that column; u and v for a landmark that is not a runway corner.
+/// along the edge, and across it given the position along it (so that an
+/// elongated ellipse a few degrees off the edge lends the across axis none
+/// of its along variance); u and v for a landmark that is not a runway corner.
 Eigen::Matrix2d measurementBiasScale(const VideoSpec& spec, const FilterPrior& prior, const PointE& landmark,
                                      const Eigen::Matrix2d& cov_px2, double sigma_px);
 
