@@ -219,15 +219,8 @@ VideoGeometrySource::VideoGeometrySource(const Scenario& scenario, const TruthHi
       keep_(keep_log) {
   spec_.validate();
   if (spec_.corner_errors && errors_on_) corner_errors_.emplace(*spec_.corner_errors, spec_.corner_errors_seed.value_or(scenario.seed));
-  if (spec_.corner_errors) {
-    // Each corner's runway edge runs to the corner of the same side at the other end.
-    std::map<std::string, Eigen::Vector3d> corners;
-    for (const PointE& c : runwayCorners_e(spec_.runway)) corners[c.name] = c.position_e;
-    for (const char* side : {"left", "right"}) {
-      edge_ends_[std::string("near_") + side] = corners.at(std::string("far_") + side);
-      edge_ends_[std::string("far_") + side] = corners.at(std::string("near_") + side);
-    }
-  }
+  if (spec_.corner_errors)
+    for (const PointE& c : runwayCorners_e(spec_.runway)) edge_ends_[c.name] = *edgeOtherEnd_e(spec_.runway, c.name);
   if (keep_) log_ = videoLogHeader();
 }
 

@@ -50,6 +50,15 @@ std::vector<PointE> runwayCorners_e(const geometry::Runway& landing) {
           {"far_right", toE(end_l + half)}};
 }
 
+std::optional<Eigen::Vector3d> edgeOtherEnd_e(const geometry::Runway& landing, const std::string& corner) {
+  const auto line_side = cornerLineSide(corner);
+  if (!line_side) return std::nullopt;
+  const std::string other = std::string((*line_side)[0] == 0 ? "far_" : "near_") + ((*line_side)[1] == 0 ? "left" : "right");
+  for (const PointE& c : runwayCorners_e(landing))
+    if (c.name == other) return c.position_e;
+  return std::nullopt;
+}
+
 void VideoSpec::validate() const {
   requireRange("video.rate_hz", rate_hz, 0.1, 1000.0, "Hz");
   requireRange("video.noise_px", noise_px, 0.0, 100.0, "px");
@@ -155,18 +164,14 @@ Eigen::Matrix2d measurementBiasScale(const VideoSpec& spec, const FilterPrior& p
   // filter's estimate: smooth from frame to frame (the reported ellipse's
   // axis is not, where it is nearly round), so each state keeps its meaning.
   Eigen::Vector2d along = Eigen::Vector2d::UnitX();
-  if (const auto line_side = cornerLineSide(landmark.name)) {
-    const bool near = (*line_side)[0] == 0;
-    const std::string other = std::string(near ? "far_" : "near_") + ((*line_side)[1] == 0 ? "left" : "right");
-    for (const PointE& c : runwayCorners_e(spec.runway)) {
-      if (c.name != other) continue;
-      const Eigen::Vector3d step_e = landmark.position_e + (c.position_e - landmark.position_e).normalized();
-      const Eigen::Vector3d p = landmarkInCamera(prior.estimate, spec.camera.mount, landmark.position_e);
-      const Eigen::Vector3d q = landmarkInCamera(prior.estimate, spec.camera.mount, step_e);
-      if (p.z() > 0.0 && q.z() > 0.0) {
-        const Eigen::Vector2d d = spec.camera.intrinsics.projectPinhole(q) - spec.camera.intrinsics.projectPinhole(p);
-        if (d.allFinite() && d.norm() > 0.0) along = (near ? 1.0 : -1.0) * d.normalized();
-      }
+  if (const auto other_e = edgeOtherEnd_e(spec.runway, landmark.name)) {
+    const bool near = (*cornerLineSide(landmark.name))[0] == 0;
+    const Eigen::Vector3d step_e = landmark.position_e + (*other_e - landmark.position_e).normalized();
+    const Eigen::Vector3d p = landmarkInCamera(prior.estimate, spec.camera.mount, landmark.position_e);
+    const Eigen::Vector3d q = landmarkInCamera(prior.estimate, spec.camera.mount, step_e);
+    if (p.z() > 0.0 && q.z() > 0.0) {
+      const Eigen::Vector2d d = spec.camera.intrinsics.projectPinhole(q) - spec.camera.intrinsics.projectPinhole(p);
+      if (d.allFinite() && d.norm() > 0.0) along = (near ? 1.0 : -1.0) * d.normalized();
     }
   }
   const Eigen::Vector2d across(-along.y(), along.x());

@@ -49,6 +49,10 @@ struct PointE {
 /// render::thresholdCorners draws them; then exactly to ECEF.
 std::vector<PointE> runwayCorners_e(const geometry::Runway& landing);
 
+/// The corner at the other end of a threshold corner's runway edge (near_left
+/// and far_left, near_right and far_right), ECEF m; nothing for another landmark.
+std::optional<Eigen::Vector3d> edgeOtherEnd_e(const geometry::Runway& landing, const std::string& corner);
+
 /// The NED frame (to ECEF) at the landing threshold, the frame of the survey offset.
 Eigen::Matrix3d thresholdFrame_n2e(const geometry::Runway& landing);
 
