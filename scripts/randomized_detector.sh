@@ -4,10 +4,11 @@
 # frame in 10 with render.domain_randomization=SEED (docs/renderer.md: ground
 # cover, shoulders, blast pad, exposure, white balance, vignetting, blur, noise,
 # JPEG, haze, cockpit occluder, drawn once per sequence), scores the detector
-# cold with its shipped parameters (no --params), and writes one markdown table,
+# cold with its shipped parameters (or those of -p PARAMS, a detector
+# parameters YAML as `eval-detector --params` reads), and writes one markdown table,
 # a row per draw, to DIR/report.md.
 #
-#   scripts/randomized_detector.sh [-o DIR] [-b HYBRIDNAV] [-n N] [-s FIRST] [-j JOBS] [-h]
+#   scripts/randomized_detector.sh [-o DIR] [-b HYBRIDNAV] [-p PARAMS] [-n N] [-s FIRST] [-j JOBS] [-h]
 #
 # Defaults: DIR = results/randomized_detector, HYBRIDNAV = build/bin/hybridnav,
 # N = 5 draws with seeds FIRST, FIRST + 1, ... (FIRST = 101: seeds 101 to 105,
@@ -28,11 +29,13 @@ bin="$root/build/bin/hybridnav"
 count=5
 first=101
 threads=""
-usage() { sed -n '2,22p' "$0" | sed 's/^# \{0,1\}//'; }
-while getopts "o:b:n:s:j:h" opt; do
+params=""
+usage() { sed -n '2,23p' "$0" | sed 's/^# \{0,1\}//'; }
+while getopts "o:b:p:n:s:j:h" opt; do
   case "$opt" in
     o) out="$OPTARG" ;;
     b) bin="$OPTARG" ;;
+    p) params="$OPTARG" ;;
     n) count="$OPTARG" ;;
     s) first="$OPTARG" ;;
     j) threads="$OPTARG" ;;
@@ -43,6 +46,7 @@ done
 [[ "$count" =~ ^[1-9][0-9]*$ ]] || { echo "randomized_detector.sh: -n '$count': accepted an integer >= 1" >&2; exit 2; }
 [[ "$first" =~ ^[1-9][0-9]*$ ]] || { echo "randomized_detector.sh: -s '$first': accepted an integer >= 1 (0 is no randomization)" >&2; exit 2; }
 [[ -z "$threads" || "$threads" =~ ^[1-9][0-9]*$ ]] || { echo "randomized_detector.sh: -j '$threads': accepted an integer >= 1" >&2; exit 2; }
+[ -z "$params" ] || [ -f "$params" ] || { echo "randomized_detector.sh: -p '$params': no such file (accepted: a detector parameters YAML)" >&2; exit 2; }
 [ -x "$bin" ] || { echo "randomized_detector.sh: $bin: not an executable (build first: scripts/setup.sh)" >&2; exit 2; }
 mkdir -p "$out"
 
@@ -52,12 +56,13 @@ for seed in "${seeds[@]}"; do
   frames="$out/frames_$seed"
   [ -d "$frames" ] || "$bin" render --out "$frames" --rate 2 --msaa 4 --every 10 --quiet \
     --set render.domain_randomization="$seed"
-  "$bin" eval-detector --frames "$frames" --mode cold --out "$out/eval_$seed" --quiet ${threads:+--threads "$threads"}
+  "$bin" eval-detector --frames "$frames" --mode cold --out "$out/eval_$seed" --quiet \
+    ${threads:+--threads "$threads"} ${params:+--params "$params"}
 done
 
-python3 - "$out" "$("$bin" --version 2>/dev/null || echo unknown)" "${seeds[@]}" <<'PY'
+python3 - "$out" "$("$bin" --version 2>/dev/null || echo unknown)" "${params:-the shipped parameters}" "${seeds[@]}" <<'PY'
 import json, os, sys
-out, version, seeds = sys.argv[1], sys.argv[2], sys.argv[3:]
+out, version, params, seeds = sys.argv[1], sys.argv[2], sys.argv[3], sys.argv[4:]
 def pct(x): return "-" if x is None else f"{100 * x:.1f} %"
 def px(x): return "-" if x is None else f"{x:.2f}"
 def num(x): return "-" if x is None else f"{x:.2f}"
@@ -78,7 +83,7 @@ def world(drawn):
 lines = ["# Runway detector on randomized worlds", "",
          f"`scripts/randomized_detector.sh`, {version}: the default scenario's 14R approach, "
          "`render --rate 2 --msaa 4 --every 10 --set render.domain_randomization=SEED`, then "
-         "`eval-detector --mode cold` with the shipped parameters. Every drawn value is in "
+         f"`eval-detector --mode cold` with {params}. Every drawn value is in "
          "`frames_SEED/randomization.json`.", "",
          "| seed | drawn world | detection (eligible / < 4 km / approach) | RMS < 4 km | gross (> 5 px) | NEES/dof | false detections |",
          "|---|---|---|---|---|---|---|"]
