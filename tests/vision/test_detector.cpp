@@ -246,7 +246,7 @@ TEST_CASE("detector parameters: table, validation and errors naming the paramete
   CHECK_THROWS_WITH(vision::getParameter(p, "cany_low"), Catch::Contains("unknown detector parameter 'cany_low'"));
   CHECK_THROWS_WITH(vision::setParameter(p, "cany_low", 1.0), Catch::Contains("unknown detector parameter 'cany_low'") &&
                                                                   Catch::Contains("canny_low"));
-  CHECK_THROWS_WITH(vision::setParameter(p, "channel", 3.0), Catch::Contains("channel = 3") && Catch::Contains("[0, 1]"));
+  CHECK_THROWS_WITH(vision::setParameter(p, "channel", 3.0), Catch::Contains("channel = 3") && Catch::Contains("[0, 2]"));
   CHECK_THROWS_WITH(vision::setParameter(p, "channel", 0.5), Catch::Contains("an integer"));
   p.canny_high = 10.0;
   CHECK_THROWS_WITH(vision::validate(p), Catch::Contains("canny_high"));
@@ -395,21 +395,32 @@ TEST_CASE("regression on stored roll-out frames: the far corners from the pixels
   }
 }
 
-TEST_CASE("grey images (photographs) take the Canny-Hough path", "[vision][detector]") {
+TEST_CASE("grey images (photographs) take the grey path, which reports only a marked runway", "[vision][detector]") {
+  // A plain trapezoid is outlined in the grey level, but any paved or bare
+  // patch, a centreline dash or a cockpit window is one too: without its
+  // painted markings it is not reported (test_markings.cpp has marked ones).
   const std::array<Vector2d, 4> truth = {Vector2d(290.3, 400.6), Vector2d(350.1, 400.9), Vector2d(308.2, 280.4),
                                          Vector2d(331.9, 280.2)};
   cv::Mat grey;
   cv::cvtColor(syntheticRunway(truth), grey, cv::COLOR_BGR2GRAY);
   const vision::Detection d = vision::RunwayDetector().detect(grey);
   INFO(d.reason);
-  REQUIRE(d.corners.size() == 4);
-  for (const auto& c : d.corners) CHECK((c.uv - truth[static_cast<int>(c.corner)]).norm() < 0.35);
+  CHECK(d.contrast == "grey");
+  CHECK(d.corners.empty());
+  REQUIRE(d.left);
+  REQUIRE(d.right);
+  REQUIRE(d.near_line);
+  // The outline itself was found: the near line through the near corners.
+  CHECK(std::abs(d.near_line->distance(truth[0])) < 0.5);
+  CHECK(std::abs(d.near_line->distance(truth[1])) < 0.5);
+  CHECK_THAT(d.reason, Catch::Contains("not confirmed by its painted markings"));
   // The same grey picture decoded as BGR (as `hybridnav detect` reads files) takes the same path.
   cv::Mat grey_bgr;
   cv::cvtColor(grey, grey_bgr, cv::COLOR_GRAY2BGR);
   const vision::Detection b = vision::RunwayDetector().detect(grey_bgr);
-  REQUIRE(b.corners.size() == 4);
-  for (std::size_t i = 0; i < 4; ++i) CHECK((b.corners[i].uv - d.corners[i].uv).norm() < 1e-9);
+  CHECK(b.contrast == "grey");
+  CHECK(b.corners.empty());
+  CHECK(b.reason == d.reason);
 }
 
 TEST_CASE("tracking mode re-acquires by a cold start when its prediction is stale", "[vision][detector][regression]") {

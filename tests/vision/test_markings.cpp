@@ -30,6 +30,7 @@ struct Approach {
   double shoulder_m = 0.0;   // paved shoulders each side
   double blast_pad_m = 0.0;  // paved area before the threshold
   bool markings = true;      // side and threshold stripes
+  cv::Scalar ground{60, 120, 95};  // B, G, R: grass
 };
 
 constexpr int kWidth = 800, kHeight = 600;
@@ -64,8 +65,8 @@ std::vector<std::pair<double, double>> stripeSpans(double width_m) {
 
 cv::Mat render(const Approach& a) {
   constexpr int kScale = 8;
-  cv::Mat big(kHeight * kScale, kWidth * kScale, CV_8UC3, cv::Scalar(60, 120, 95));  // grass
-  big(cv::Rect(0, 0, big.cols, 120 * kScale)).setTo(cv::Scalar(220, 180, 140));       // sky band
+  cv::Mat big(kHeight * kScale, kWidth * kScale, CV_8UC3, a.ground);
+  big(cv::Rect(0, 0, big.cols, 120 * kScale)).setTo(cv::Scalar(220, 180, 140));  // sky band
   auto rect = [&](double s0, double s1, double l0, double l1, const cv::Scalar& colour) {
     std::vector<cv::Point> quad;
     for (const auto& [s, l] : {std::pair{s0, l0}, std::pair{s1, l0}, std::pair{s1, l1}, std::pair{s0, l1}}) {
@@ -315,5 +316,113 @@ TEST_CASE("markings: where only the side stripes are resolved, a blast pad widen
           CHECK(nees(*c, t) < 13.8);  // chi-square, 2 dof, 99.9 %
         }
     }
+  }
+}
+
+namespace {
+
+/// Bare ground as the randomized worlds draw it where the vegetation index
+/// fails: a brown soil (its G - B a third of grass's), lighter than asphalt;
+/// and wet ground, darker than it (as is most ground under haze or at a
+/// dark exposure in those worlds).
+const cv::Scalar kSoil(88, 104, 122);
+const cv::Scalar kWet(40, 53, 45);
+
+/// The base above with the contrast image chosen per frame and smoothed by
+/// the measured noise (assets/detector/msaa4_any_ground.yaml).
+vision::DetectorParams anyGround() {
+  vision::DetectorParams p = params(true);
+  p.channel = 2;
+  p.noise_blur_per_dn = 0.4;
+  return p;
+}
+
+}  // namespace
+
+TEST_CASE("vegetation split: green grass splits from the pavement, bare soil does not", "[vision][markings]") {
+  Approach a;
+  const double green = vision::vegetationSplit(render(a));
+  a.ground = kSoil;
+  const double soil = vision::vegetationSplit(render(a));
+  a.ground = kWet;
+  const double wet = vision::vegetationSplit(render(a));
+  INFO("green " << green << ", soil " << soil << ", wet " << wet);
+  CHECK(green >= 35.0);
+  CHECK(soil < 35.0);
+  CHECK(wet < 35.0);
+  cv::Mat grey;
+  cv::cvtColor(render(a), grey, cv::COLOR_BGR2GRAY);
+  CHECK(vision::vegetationSplit(grey) == 0.0);
+}
+
+TEST_CASE("noise sigma: Immerkaer's estimate of white noise on a smooth image", "[vision][statistics]") {
+  cv::Mat image(600, 800, CV_8UC1);
+  for (int y = 0; y < image.rows; ++y)
+    for (int x = 0; x < image.cols; ++x) image.at<unsigned char>(y, x) = static_cast<unsigned char>(60 + x / 10 + y / 20);
+  CHECK(vision::noiseSigma(image) < 0.3);  // a ramp: the Laplacians cancel it (rounding leaves a little)
+  cv::Mat noise(image.size(), CV_32F);
+  cv::RNG rng(20261225);
+  rng.fill(noise, cv::RNG::NORMAL, 0.0, 5.0);
+  cv::Mat noisy;
+  image.convertTo(noisy, CV_32F);
+  noisy += noise;
+  noisy.convertTo(noisy, CV_8U);  // rounds: adds 1/12 DN^2
+  const double sigma = vision::noiseSigma(noisy);
+  INFO("sigma " << sigma);
+  CHECK(std::abs(sigma - std::sqrt(25.0 + 1.0 / 12.0)) < 0.25);
+}
+
+TEST_CASE("channel 2 on wet ground: the grey level, confirmed by the markings, gives the near corners",
+          "[vision][markings]") {
+  // A runway brighter than the ground around it. (Darker, on kSoil, its
+  // white side stripes are brighter than both and its outline is taken at
+  // their inner edge: the near corners come 1 to 9 px off with confident
+  // covariances, one reason why channel 2 is not the shipped default;
+  // docs/detector.md.)
+  for (const double range : {450.0, 900.0}) {
+    Approach a;
+    a.range_m = range;
+    a.height_m = 15.0 + range * std::tan(3.0 * M_PI / 180.0);
+    a.ground = kWet;
+    const cv::Mat image = render(a);
+    const vision::Detection d = vision::RunwayDetector(anyGround()).detect(image);
+    INFO("range " << range << ": " << d.reason << " / " << (d.markings ? d.markings->summary() : "no markings"));
+    CHECK(d.contrast == "grey");
+    REQUIRE(d.corners.size() == 2);
+    for (const auto& c : d.corners) {
+      CHECK((c.corner == geometry::RunwayCorner::NearLeft || c.corner == geometry::RunwayCorner::NearRight));
+      const Vector2d t = truth(a, c.corner);
+      INFO("corner " << geometry::cornerName(c.corner) << " error " << (c.uv - t).norm() << " px, nees " << nees(c, t));
+      // Within half a pixel; the covariance is 4 to 20 times too small here
+      // (NEES 16 to 42), as on the randomized worlds (docs/detector.md): the
+      // grey level's corners are not yet calibrated.
+      CHECK((c.uv - t).norm() < 0.5);
+    }
+  }
+}
+
+TEST_CASE("channel 2 on bare ground: an unmarked runway or a blast pad the markings do not place is not reported",
+          "[vision][markings]") {
+  Approach a;
+  a.range_m = 900.0;
+  a.height_m = 15.0 + a.range_m * std::tan(3.0 * M_PI / 180.0);
+  a.ground = kWet;
+  a.markings = false;
+  const vision::Detection plain = vision::RunwayDetector(anyGround()).detect(render(a));
+  INFO(plain.reason);
+  CHECK(plain.corners.empty());
+  // Marked, behind a 120 m blast pad (10.6 px of pavement before the
+  // threshold): the threshold stripes put the near corners on the runway.
+  a.markings = true;
+  a.blast_pad_m = 120.0;
+  const vision::Detection pad = vision::RunwayDetector(anyGround()).detect(render(a));
+  INFO(pad.reason << " / " << (pad.markings ? pad.markings->summary() : "no markings"));
+  REQUIRE(pad.markings);
+  CHECK(pad.markings->stripes_found);
+  CHECK(pad.corners.size() == 2);
+  for (const auto& c : pad.corners) {
+    const Vector2d t = truth(a, c.corner);
+    INFO("corner " << geometry::cornerName(c.corner) << " error " << (c.uv - t).norm() << " px");
+    CHECK((c.uv - t).norm() < 0.5);
   }
 }

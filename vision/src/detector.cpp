@@ -407,6 +407,11 @@ class Pipeline {
   /// image past tau) or a grey level more than luma_step / 2 from the
   /// pavement's; nan where the row cannot be sampled.
   double offPavementShare(const Hypothesis& hy, double v, double tau, double pave_luma, double luma_step) const {
+    return offPavementShare(hy, v, tau, [&](const Vector2d& x) { return std::abs(luma_(x) - pave_luma) > 0.5 * luma_step; });
+  }
+  /// The same share with the contrast image's test alone (or `also_off`).
+  template <class AlsoOff>
+  double offPavementShare(const Hypothesis& hy, double v, double tau, const AlsoOff& also_off) const {
     const double ul = uAtRow(hy.lp, hy.ld, v), ur = uAtRow(hy.rp, hy.rd, v);
     const double w = ur - ul;
     if (!(w >= 4.0) || !r_.inside({ul, v}) || !r_.inside({ur, v})) return std::nan("");
@@ -417,7 +422,7 @@ class Pipeline {
       if (std::abs(f - 0.5) < 0.06) continue;
       const Vector2d x(ul + w * f, v);
       ++count;
-      if (hy.polarity * (r_(x) - tau) > 0.0 || std::abs(luma_(x) - pave_luma) > 0.5 * luma_step) ++off;
+      if (hy.polarity * (r_(x) - tau) > 0.0 || also_off(x)) ++off;
     }
     return count > 0 ? static_cast<double>(off) / count : std::nan("");
   }
@@ -644,7 +649,13 @@ class Pipeline {
         if (!(luma_(xi) <= paint.x())) paint = {luma_(xi), veg_(xi)};
       }
     const double luma_step = 3.0 * p_.min_contrast;
+    // The grey level (not the vegetation index) sees the painted markings:
+    // between the touchdown zone's bars and the threshold stripes the lanes'
+    // mean is no pavement level, and the walk counts the share of the row on
+    // the grass's side of tau instead, as walkToGreyEnd does (paint covers at
+    // most about half of a row, the threshold stripes' band included).
     auto beyondNear = [&](double v) {
+      if (!vegetation_) return offPavementShare(hy, v, tau, [](const Vector2d&) { return false; }) - 0.7;
       double in, ex;
       return rowSample(hy, v, &in, &ex) ? hy.polarity * (in - tau) : std::nan("");
     };
@@ -901,7 +912,7 @@ double exposureGain(const cv::Mat& image8) {
 
 /// The image box (clipped) holding a hypothesis between its near line and
 /// its far line, or the edges' vanishing point, with a margin.
-cv::Rect markingBox(const Hypothesis& hy, int width, int height) {
+cv::Rect markingBox(const Hypothesis& hy, int width, int height, double margin_px = 6.0) {
   std::vector<Vector2d> pts;
   for (const auto* end : {&hy.near_line, &hy.far_line})
     if (*end)
@@ -926,10 +937,11 @@ cv::Rect markingBox(const Hypothesis& hy, int width, int height) {
     v0 = std::min(v0, q.y());
     v1 = std::max(v1, q.y());
   }
-  const int x0 = std::clamp(static_cast<int>(std::floor(u0)) - 6, 0, width);
-  const int x1 = std::clamp(static_cast<int>(std::ceil(u1)) + 7, 0, width);
-  const int y0 = std::clamp(static_cast<int>(std::floor(v0)) - 6, 0, height);
-  const int y1 = std::clamp(static_cast<int>(std::ceil(v1)) + 7, 0, height);
+  const int m = static_cast<int>(std::ceil(margin_px));
+  const int x0 = std::clamp(static_cast<int>(std::floor(u0)) - m, 0, width);
+  const int x1 = std::clamp(static_cast<int>(std::ceil(u1)) + m + 1, 0, width);
+  const int y0 = std::clamp(static_cast<int>(std::floor(v0)) - m, 0, height);
+  const int y1 = std::clamp(static_cast<int>(std::ceil(v1)) + m + 1, 0, height);
   if (x1 - x0 < 4 || y1 - y0 < 4) return {};
   return {x0, y0, x1 - x0, y1 - y0};
 }
@@ -939,9 +951,12 @@ cv::Rect markingBox(const Hypothesis& hy, int width, int height) {
 const std::vector<ParameterInfo>& parameterTable() {
   using P = DetectorParams;
   static const std::vector<ParameterInfo> table = {
-      {"channel", &P::channel, 0, 1, true,
+      {"channel", &P::channel, 0, 2, true,
        "contrast image: 0 grey (luma), 1 vegetation index 2 max(G - B, 0) (pavement, paint and concrete are grey, "
-       "grass is green); grey input images always use 0"},
+       "grass is green), 2 per frame: the vegetation index where its Otsu split between two classes is at least "
+       "min_vegetation_split (green grass beside grey pavement), else the grey level; grey input images always "
+       "use 0. With the grey level, a runway whose markings were sought and not found is not reported, and an "
+       "edge the side stripes do not confirm may be a paved shoulder's (its covariance says so)"},
       {"blur_sigma_px", &P::blur_sigma_px, 0, 5, false, "Gaussian smoothing of the contrast image (px; 0: none)"},
       {"binarize", &P::binarize, 0, 1, true,
        "vegetation channel: 1 takes the straight pieces of the outlines of the binarised pavement mask "
@@ -1047,6 +1062,14 @@ const std::vector<ParameterInfo>& parameterTable() {
        "markings: factor on the confidence of every corner of a runway whose markings were sought where a "
        "marked runway shows them and not found (threshold stripes on a near end at least stripes_min_width_px "
        "wide, side stripes on 12 or more scan lines per edge; 1: no penalty)"},
+      {"min_vegetation_split", &P::min_vegetation_split, 0, 255, false,
+       "channel 2: the vegetation index is the contrast image when the Otsu threshold of its histogram over the "
+       "frame is at least this (the LFBO frames: 42 to 53 in every ground cover of the default world; dry, wet or "
+       "bare ground, a colour cast: 0 to 28), else the grey level"},
+      {"noise_blur_per_dn", &P::noise_blur_per_dn, 0, 5, false,
+       "the smoothing of the contrast image (blur_sigma_px and refine_blur_sigma_px) is raised to at least this "
+       "times the sensor noise measured in the frame's grey level (sigma in 8-bit DN, Immerkaer's estimator); "
+       "0: the parameters as set"},
   };
   return table;
 }
@@ -1191,6 +1214,69 @@ cv::Mat eightBitImage(const cv::Mat& input) {
 
 RunwayDetector::RunwayDetector(DetectorParams params) : params_(params) { validate(params_); }
 
+double vegetationSplit(const cv::Mat& image8) {
+  if (image8.channels() != 3) return 0.0;
+  cv::Mat b, g, veg;
+  cv::extractChannel(image8, b, 0);
+  cv::extractChannel(image8, g, 1);
+  cv::resize(b, b, cv::Size(), 0.5, 0.5, cv::INTER_NEAREST);
+  cv::resize(g, g, cv::Size(), 0.5, 0.5, cv::INTER_NEAREST);
+  cv::subtract(g, b, veg);  // saturates at 0
+  veg.convertTo(veg, CV_8U, 2.0);
+  cv::Mat ignored;
+  return cv::threshold(veg, ignored, 0, 255, cv::THRESH_BINARY | cv::THRESH_OTSU);
+}
+
+/// Standard deviation (8-bit DN) of the frame's sensor noise in its grey
+/// level, by Immerkaer's estimator (J. Immerkaer, "Fast noise variance
+/// estimation", CVIU 64(2), 1996): the mean absolute response to the
+/// difference of two Laplacians, which cancels a locally linear image,
+/// times sqrt(pi / 2) / 6. Sampled on every fourth row and column; texture
+/// and edges add to it, a smoothing compression (JPEG) takes from it.
+double noiseSigma(const cv::Mat& image8) {
+  cv::Mat grey;
+  if (image8.channels() == 3)
+    cv::cvtColor(image8, grey, cv::COLOR_BGR2GRAY);
+  else
+    grey = image8;
+  double sum = 0.0;
+  long n = 0;
+  for (int y = 1; y + 1 < grey.rows; y += 4) {
+    const unsigned char* a = grey.ptr<unsigned char>(y - 1);
+    const unsigned char* b = grey.ptr<unsigned char>(y);
+    const unsigned char* c = grey.ptr<unsigned char>(y + 1);
+    for (int x = 1; x + 1 < grey.cols; x += 4, ++n) {
+      const int r = a[x - 1] - 2 * a[x] + a[x + 1] - 2 * (b[x - 1] - 2 * b[x] + b[x + 1]) + c[x - 1] - 2 * c[x] + c[x + 1];
+      sum += std::abs(r);
+    }
+  }
+  return n == 0 ? 0.0 : std::sqrt(kPi / 2.0) * sum / (6.0 * static_cast<double>(n));
+}
+
+Detection RunwayDetector::detectEitherChannel(const cv::Mat& image, const std::vector<CornerPrior>& priors) const {
+  DetectorParams q = params_;
+  q.channel = 1;
+  if (vegetationSplit(image) >= params_.min_vegetation_split) return RunwayDetector(q).detect(image, priors);
+  // The index does not separate the ground from the pavement: the grey
+  // level first; where it finds no marked runway, the index still may (a
+  // bare ground's brown against the grey pavement), trusted only where the
+  // markings do not contradict it.
+  q.channel = 0;
+  Detection grey = RunwayDetector(q).detect(image, priors);
+  if (!grey.corners.empty()) return grey;
+  q.channel = 1;
+  Detection veg = RunwayDetector(q).detect(image, priors);
+  veg.time_ms += grey.time_ms;
+  if (!veg.corners.empty() && veg.markings && veg.markings->unmarked()) {
+    veg.corners.clear();
+    veg.reason = "runway found but its markings were sought and not found";
+  }
+  if (!veg.corners.empty()) return veg;
+  grey.time_ms = veg.time_ms;
+  grey.reason = "grey level: " + grey.reason + "; vegetation index: " + veg.reason;
+  return grey;
+}
+
 Detection RunwayDetector::detect(const cv::Mat& input, const std::vector<CornerPrior>& priors) const {
   const auto t_start = std::chrono::steady_clock::now();
   const DetectorParams& p = params_;
@@ -1204,6 +1290,7 @@ Detection RunwayDetector::detect(const cv::Mat& input, const std::vector<CornerP
   if (input.empty()) throw std::invalid_argument("detect: empty image");
   const cv::Mat image = eightBitImage(input);
   const int width = image.cols, height = image.rows;
+  if (p.channel >= 1.5) return detectEitherChannel(image, priors);
 
   // Search region.
   cv::Rect roi(0, 0, width, height);
@@ -1259,10 +1346,11 @@ Detection RunwayDetector::detect(const cv::Mat& input, const std::vector<CornerP
   const bool colour = image.channels() == 3 && (cv::norm(ch[1], ch[0], cv::NORM_INF) > 0.0 ||
                                                 cv::norm(ch[2], ch[1], cv::NORM_INF) > 0.0);
   const bool vegetation = p.channel >= 0.5 && colour;
+  out.contrast = vegetation ? "vegetation" : "grey";
   cv::Mat lf;  // vegetation channel with far_end_by_grey: the grey image too, for the far end
   // The camera's exposure, read off the whole frame: an under-exposed frame's
   // vegetation index is brought to a normally exposed one's level.
-  const double gain = vegetation && p.photometric_adapt >= 0.5 ? exposureGain(image) : 1.0;
+  const double gain = p.photometric_adapt >= 0.5 ? exposureGain(image) : 1.0;
   if (vegetation) {
     cv::subtract(ch[1], ch[0], c8);  // saturates at 0
     c8.convertTo(c8, CV_8U, 2.0 * gain);
@@ -1278,6 +1366,8 @@ Detection RunwayDetector::detect(const cv::Mat& input, const std::vector<CornerP
   } else {
     c8 = region.clone();
   }
+  // The grey level's contrasts, too, as at a normal exposure.
+  if (!vegetation && gain != 1.0) c8.convertTo(c8, CV_8U, gain);
   // Where the ends are walked to and the edge points located: the segments'
   // contrast image, or the unblurred one smoothed (in floating point) by
   // refine_blur_sigma_px. Seen from the runway, the grass beyond a far end is
@@ -1286,11 +1376,17 @@ Detection RunwayDetector::detect(const cv::Mat& input, const std::vector<CornerP
   // effective sigma of 0.95 px, blur 0.8; 0.01 px at 0.64 px, blur 0.4), and
   // whose contrast the walk to the far end may miss, while the segments of a
   // distant runway want the wider blur.
+  // Sensor noise, measured on the frame, raises both smoothings
+  // (noise_blur_per_dn): a Gaussian of sigma s leaves 1 / (2 sqrt(pi) s) of
+  // white noise's standard deviation.
+  const double noise_blur = !vegetation && p.noise_blur_per_dn > 0.0 ? p.noise_blur_per_dn * noiseSigma(image) : 0.0;
+  const double blur_sigma = std::max(p.blur_sigma_px, noise_blur);
+  const double refine_blur = p.refine_blur_sigma_px < 0.0 ? -1.0 : std::max(p.refine_blur_sigma_px, noise_blur);
   cv::Mat rf, vf;
-  if (p.refine_blur_sigma_px >= 0.0) rf = floatBlurred(c8, p.refine_blur_sigma_px);
+  if (refine_blur >= 0.0) rf = floatBlurred(c8, refine_blur);
   // The vegetation index, unblurred, for the partial-area estimators only.
   if (vegetation && (p.far_end_by_grey >= 0.5 || p.area_edges >= 0.5)) vf = floatBlurred(c8, 0.0);
-  if (p.blur_sigma_px > 0.05) cv::GaussianBlur(c8, c8, cv::Size(0, 0), p.blur_sigma_px);
+  if (blur_sigma > 0.05) cv::GaussianBlur(c8, c8, cv::Size(0, 0), blur_sigma);
   cv::Mat cf;
   c8.convertTo(cf, CV_32F);
   if (rf.empty()) rf = cf;
@@ -1359,7 +1455,11 @@ Detection RunwayDetector::detect(const cv::Mat& input, const std::vector<CornerP
   if (segs.size() > 300) segs.resize(300);  // longest first
 
   // Edge pairs.
-  const Pipeline pipeline(p, cf, rf, lf, vf, roi.tl(), width, height, vegetation);
+  // Edge points within the noise's smoothing share its errors: they are
+  // correlated over about two of its sigmas.
+  DetectorParams pipeline_params = p;
+  pipeline_params.error_correlation_px = std::max(p.error_correlation_px, 2.0 * noise_blur);
+  const Pipeline pipeline(pipeline_params, cf, rf, lf, vf, roi.tl(), width, height, vegetation);
   std::vector<Hypothesis> hyps;
   const std::vector<double> polarities = vegetation ? std::vector<double>{1.0} : std::vector<double>{1.0, -1.0};
   for (double pol : polarities)
@@ -1372,6 +1472,12 @@ Detection RunwayDetector::detect(const cv::Mat& input, const std::vector<CornerP
         const double v_bot = std::max(L.a.y(), R.a.y());
         const double v_top = std::min(L.b.y(), R.b.y());
         if (!(vp->y() < v_top - 1.0)) continue;
+        // The edges of a flat runway meet on the horizon, which a camera
+        // looking ahead holds in view or near it: a vanishing point farther
+        // than one image size outside the image would put the camera looking
+        // down more steeply than its field of view (a cockpit window's
+        // pillars, nearly parallel, meet thousands of pixels above).
+        if (!vegetation && !(vp->x() >= -width && vp->x() <= 2.0 * width && vp->y() >= -height)) continue;
         const double w_bot = uAtRow(R.a, R.dir, v_bot) - uAtRow(L.a, L.dir, v_bot);
         if (!(w_bot >= p.min_width_px)) continue;
         // The segments must overlap in rows or nearly (one edge seen in pieces).
@@ -1423,9 +1529,59 @@ Detection RunwayDetector::detect(const cv::Mat& input, const std::vector<CornerP
   if (hyps.empty()) return finish(segs.empty() ? "no edge segment" : "no pair of runway edges");
   std::sort(hyps.begin(), hyps.end(), [](const Hypothesis& a, const Hypothesis& b) { return a.score > b.score; });
 
-  // Refine the best few distinct hypotheses; keep the first that completes
-  // (the score order is the preference order).
-  Hypothesis* chosen = nullptr;
+  // The pavement's outline against the painted markings (markings.hpp):
+  // shoulders and a paved area before the threshold move it off the runway.
+  auto checkMarkings = [&](Hypothesis& hy) -> std::optional<MarkingEvidence> {
+    if (!(p.markings >= 0.5 && hy.left && hy.right && (hy.near_line || hy.far_line))) return std::nullopt;
+    // The grey level needs the side stripes' scan lines right above the
+    // near line (whether they begin there confirms the threshold): their
+    // inward profiles, a third of the width long, reach below the corners.
+    double margin = 6.0;
+    if (!vegetation && hy.near_line)
+      for (const auto* edge : {&hy.left, &hy.right})
+        if (const auto x = intersect(**edge, *hy.near_line))
+          if (const auto y = intersect(*(edge == &hy.left ? hy.right : hy.left), *hy.near_line))
+            margin = std::max(margin, std::min(0.35 * (*x - *y).norm() + 2.0, 0.25 * height));
+    const cv::Rect box = markingBox(hy, width, height, margin);
+    if (box.area() <= 0) return std::nullopt;
+    cv::Mat grey;
+    if (image.channels() == 3)
+      cv::cvtColor(image(box), grey, cv::COLOR_BGR2GRAY);
+    else
+      grey = image(box);
+    grey.convertTo(grey, CV_32F);
+    MarkingOptions mo;
+    // Paint's contrast scales with the exposure as the index does (the
+    // LFBO frames: gain 1, the contrast as set).
+    mo.contrast_dn = p.marking_contrast / gain;
+    // Markings finer than the smoothing that the frame's noise asks for
+    // are not resolved there: the threshold stripes (a 25th of a 45 m
+    // runway's width) are sought once 2 noise-blur sigmas wide (a bar that
+    // wide keeps two thirds of its contrast), and the side stripes (a
+    // 50th) once about half a sigma.
+    mo.stripes_min_width_px = std::max(p.stripes_min_width_px, 50.0 * noise_blur);
+    mo.sides_min_width_px = 25.0 * noise_blur;
+    return verifyMarkings(grey, box.x, box.y, *hy.left, *hy.right, hy.near_line ? &*hy.near_line : nullptr,
+                          hy.far_line ? &*hy.far_line : nullptr, mo);
+  };
+  // How strongly the markings confirm a runway: 2 the threshold stripes, or
+  // the side stripes along both edges on half of their scan lines or more;
+  // 0 sought where a marked runway shows them and not found; 1 neither.
+  auto markingRank = [](const std::optional<MarkingEvidence>& m) {
+    if (!m) return 1;
+    const bool sides = m->edge_scans[0] >= 12 && m->edge_scans[1] >= 12 && 2 * m->edge_found[0] >= m->edge_scans[0] &&
+                       2 * m->edge_found[1] >= m->edge_scans[1];
+    if (m->stripes_found || sides) return 2;
+    return m->unmarked() ? 0 : 1;
+  };
+  // Refine the best few distinct hypotheses. With the vegetation index the
+  // first that completes is kept (the score order is the preference order:
+  // its mask holds the pavement alone). The grey level outlines every paved
+  // surface alike (taxiways, aprons, shoulders, a parallel runway, a cockpit
+  // window's frame): each hypothesis that completes is checked against the
+  // markings, and the first of the best marked is kept.
+  std::optional<Hypothesis> chosen;
+  int chosen_rank = -1;
   std::vector<Hypothesis> done;
   for (std::size_t i = 0; i < hyps.size() && done.size() < 6; ++i) {
     bool duplicate = false;
@@ -1437,38 +1593,37 @@ Detection RunwayDetector::detect(const cv::Mat& input, const std::vector<CornerP
     Hypothesis h = hyps[i];
     const bool ok = pipeline.complete(h);
     done.push_back(h);
-    if (ok) {
-      chosen = &done.back();
-      break;
+    if (!ok) continue;
+    const auto evidence = checkMarkings(h);
+    const int rank = markingRank(evidence);
+    if (rank > chosen_rank) {
+      chosen = h;
+      chosen_rank = rank;
+      out.markings = evidence;
     }
+    if (vegetation || rank == 2) break;
   }
   if (!chosen) return finish("no runway end found between the edge pairs");
   Hypothesis& h = *chosen;
-  // The pavement's outline against the painted markings (markings.hpp):
-  // shoulders and a paved area before the threshold move it off the runway.
-  double marking_factor = 1.0;
-  if (p.markings >= 0.5 && h.left && h.right && (h.near_line || h.far_line)) {
-    const cv::Rect box = markingBox(h, width, height);
-    if (box.area() > 0) {
-      cv::Mat grey;
-      if (image.channels() == 3)
-        cv::cvtColor(image(box), grey, cv::COLOR_BGR2GRAY);
-      else
-        grey = image(box);
-      grey.convertTo(grey, CV_32F);
-      MarkingOptions mo;
-      mo.contrast_dn = p.marking_contrast;
-      mo.stripes_min_width_px = p.stripes_min_width_px;
-      out.markings = verifyMarkings(grey, box.x, box.y, *h.left, *h.right, h.near_line ? &*h.near_line : nullptr,
-                                    h.far_line ? &*h.far_line : nullptr, mo);
-      if (out.markings->unmarked()) marking_factor = p.unmarked_confidence;
-
-    }
-  }
   out.left = h.left;
   out.right = h.right;
   out.near_line = h.near_line;
   out.far_line = h.far_line;
+  // The grey level's outline has no class model: any paved or bare patch,
+  // a centreline dash, a cockpit window has one. A runway it finds is
+  // reported only when its markings confirm it (rank 2).
+  if (!vegetation && chosen_rank < 2)
+    return finish("runway outline found in the grey level but not confirmed by its painted markings");
+  // Shoulders are paved alike on both sides (Annex 14, 3.2): side stripes
+  // found at insets differing by more than a twentieth of the width put one
+  // edge on other paint.
+  if (!vegetation && out.markings && h.left && h.right && h.near_line) {
+    const double a = out.markings->edge_inset_px[0], b = out.markings->edge_inset_px[1];
+    const auto x = intersect(*h.left, *h.near_line), y = intersect(*h.right, *h.near_line);
+    if (std::isfinite(a) && std::isfinite(b) && x && y && std::abs(a - b) > 0.05 * (*x - *y).norm())
+      return finish("runway outline found in the grey level but its side stripes at different insets");
+  }
+  const double marking_factor = out.markings && out.markings->unmarked() ? p.unmarked_confidence : 1.0;
 
   // Each corner is the crossing of an edge and an end line. Its covariance is
   // that of the two fits (scaled by covariance_scale, the consistency
@@ -1484,12 +1639,34 @@ Detection RunwayDetector::detect(const cv::Mat& input, const std::vector<CornerP
     const ImageLine* end;
   };
   std::vector<Candidate> found;
+  // With the grey level, an edge is where the pavement meets the ground,
+  // and paved shoulders are pavement: unless the side stripes were found
+  // along it (their inset measured; the edge moved onto them or confirmed
+  // where it is), the edge may be a shoulder's outer edge. Annex 14 (3.2.1)
+  // asks for shoulders making a 45 m runway 60 m wide, 7.5 m a side, a sixth
+  // of the width: an edge anywhere over [0, w / 6] out of the runway's
+  // (second moment w^2 / 108 about the edge found) enters its variance. Not
+  // with the vegetation index: it changed none of the LFBO frames' corners
+  // (the side stripes confirm their edges) nor the tuning worlds' figures,
+  // and would swell an unmarked runway's covariance 8 to 30 times.
+  auto confirmedEdge = [&](int e) {
+    const auto& m = out.markings;
+    return vegetation || (m && (m->edge_moved[e] || std::isfinite(m->edge_inset_px[e])));
+  };
+  auto shoulderVariance = [&](const ImageLine& l, const Vector2d& x) {
+    const int e = &l == &*h.left ? 0 : &l == &*h.right ? 1 : -1;
+    if (e < 0 || confirmedEdge(e) || std::abs(h.left->direction.y()) < 1e-6 || std::abs(h.right->direction.y()) < 1e-6)
+      return 0.0;
+    const double w = uAtRow(h.right->centroid, h.right->direction, x.y()) - uAtRow(h.left->centroid, h.left->direction, x.y());
+    return std::isfinite(w) ? w * w / 108.0 : 0.0;
+  };
   auto lineVariance = [&](const ImageLine& l, const Vector2d& x) {
-    return p.covariance_scale * l.perpendicularVariance(x) + l.modelVariance(x, p.line_model_sigma_px);
+    return p.covariance_scale * l.perpendicularVariance(x) + l.modelVariance(x, p.line_model_sigma_px) +
+           shoulderVariance(l, x);
   };
   // Which checks the runway's corners failed (the order of the checks
   // below), named in the reason when none is reported.
-  enum Rejection { kOutside, kGrazing, kSigma, kConfidence, kTrackGate, kRejectionCount };
+  enum Rejection { kOutside, kGrazing, kSigma, kConfidence, kTrackGate, kUnconfirmed, kRejectionCount };
   std::array<bool, kRejectionCount> rejected{};
   auto addCorner = [&](RunwayCorner c, const ImageLine& edge, double ef, const ImageLine& end, double nf) {
     Eigen::Matrix2d cov;
@@ -1538,11 +1715,16 @@ Detection RunwayDetector::detect(const cv::Mat& input, const std::vector<CornerP
       }
     found.push_back({d, &edge, &end});
   };
-  if (h.near_line) {
+  // With the grey level, the markings confirm the near corners only: the
+  // threshold where its stripes or the side stripes' start put it (a blast
+  // pad or a stopway before it is pavement too), the far end not at all.
+  const bool near_reported = vegetation || (out.markings && out.markings->thresholdConfirmed());
+  if (!near_reported || (!vegetation && h.far_line)) rejected[kUnconfirmed] = true;
+  if (h.near_line && near_reported) {
     addCorner(RunwayCorner::NearLeft, *h.left, h.fraction_left, *h.near_line, h.fraction_near);
     addCorner(RunwayCorner::NearRight, *h.right, h.fraction_right, *h.near_line, h.fraction_near);
   }
-  if (h.far_line) {
+  if (h.far_line && vegetation) {
     addCorner(RunwayCorner::FarLeft, *h.left, h.fraction_left, *h.far_line, h.fraction_far);
     addCorner(RunwayCorner::FarRight, *h.right, h.fraction_right, *h.far_line, h.fraction_far);
   }
@@ -1577,7 +1759,8 @@ Detection RunwayDetector::detect(const cv::Mat& input, const std::vector<CornerP
   if (!out.corners.empty()) return finish("");
   static constexpr std::array<const char*, kRejectionCount> kWhy = {
       "no crossing inside the image", "edge and end line crossing under min_corner_angle_deg",
-      "fitted sigma over max_sigma_px", "confidence under min_confidence", "outside the tracking gate"};
+      "fitted sigma over max_sigma_px", "confidence under min_confidence", "outside the tracking gate",
+      "grey level: an end the markings do not confirm"};
   std::string why;
   for (std::size_t k = 0; k < kWhy.size(); ++k)
     if (rejected[k]) why += (why.empty() ? "" : ", ") + std::string(kWhy[k]);

@@ -433,7 +433,7 @@ void sideStripes(const GreySampler& s, ImageLine& left, ImageLine& right, const 
       const Vector2d in = inward[e];
       const double w_n = w * std::abs(in.dot(f.across));
       // Only scan lines whose profile is in the image count as tried.
-      if (w_n < 4.0 || !s.inside(pe - 2.0 * in) || !s.inside(pe + (o.max_shoulder * w_n + 1.0) * in)) continue;
+      if (w_n < std::max(4.0, o.sides_min_width_px) || !s.inside(pe - 2.0 * in) || !s.inside(pe + (o.max_shoulder * w_n + 1.0) * in)) continue;
       ++ev.edge_scans[e];
       const double inset = sideStripeInset(s, pe, in, w_n, pavement, o);
       tried[e].emplace_back(tau, std::isfinite(inset) ? static_cast<int>(pts[e].size()) : -1);
@@ -464,6 +464,11 @@ void sideStripes(const GreySampler& s, ImageLine& left, ImageLine& right, const 
     for (auto& [tau, index] : tried[e])
       if (index >= 0 && !(deviation[static_cast<std::size_t>(index)] <= limit)) index = -2;
     start[e] = stripesStart(tried[e]);
+    if (dir > 0.0 && tried[e].size() >= 5 && tried[e].front().first <= tau_from + 2.0) {
+      int first = 0;
+      for (std::size_t k = 0; k < 5; ++k) first += tried[e][k].second >= 0;
+      ev.sides_from_near[e] = first >= 4;
+    }
     ev.edge_inset_px[e] = median * f.width * std::abs(inward[e].dot(f.across));
     const auto fitted = robustLine(std::move(kept));
     if (!fitted) continue;
@@ -594,6 +599,7 @@ MarkingEvidence verifyMarkings(const cv::Mat& grey, int offset_u, int offset_v, 
     if (round == 1) break;
     const bool edges_before[2] = {ev.edge_moved[0], ev.edge_moved[1]};
     ev.edge_scans[0] = ev.edge_scans[1] = ev.edge_found[0] = ev.edge_found[1] = 0;
+    ev.sides_from_near[0] = ev.sides_from_near[1] = false;
     sideStripes(s, left, right, *near_line, 1.0, tauTop(), o, ev);
     if (ev.edge_moved[0] == edges_before[0] && ev.edge_moved[1] == edges_before[1]) break;
   }

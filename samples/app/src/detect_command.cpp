@@ -10,6 +10,7 @@
 #include <sstream>
 #include <stdexcept>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "hybridnav/app/arguments.hpp"
@@ -34,7 +35,10 @@ std::string detectHelp() {
          "                \"confidence\": 0}], \"time_ms\": 0}\n"
          "(an empty list when nothing is found); u right, v down, the centre of the top-left pixel is (0, 0);\n"
          "\"markings\": one line of what the runway's painted markings said (side and threshold stripes found,\n"
-         "edges or threshold moved onto them), when a runway was found and checked; \"reason\": why no corner\n"
+         "edges or threshold moved onto them), when a runway was found and checked; \"lines\": the runway's fitted\n"
+         "edges and end lines (\"left\", \"right\", \"near\", \"far\": a point \"u_px\", \"v_px\" and the unit direction\n"
+         "\"du\", \"dv\"), when found; \"contrast\": the image searched (\"vegetation\" index or \"grey\" level, see the\n"
+         "parameter channel); \"reason\": why no corner\n"
          "was reported (absent when some were).\n"
          "  --camera F   camera asset (format of assets/cameras/cockpit.yaml): each corner adds its camera angles\n"
          "               \"alpha_u_rad\", \"alpha_v_rad\" (tan alpha = normalised undistorted coordinate) and\n"
@@ -164,6 +168,20 @@ int detectCommand(const std::vector<std::string>& args) {
     o << "}";
   }
   o << "], \"time_ms\": " << jsonNumber(time_ms, 4);
+  if (!detection.contrast.empty()) o << ", \"contrast\": \"" << detection.contrast << "\"";
+  // The fitted lines (the runway found, whether or not its corners were
+  // reported): a point on each and its unit direction, for overlays.
+  const std::pair<const char*, const std::optional<vision::ImageLine>*> lines[] = {
+      {"left", &detection.left}, {"right", &detection.right}, {"near", &detection.near_line}, {"far", &detection.far_line}};
+  bool any_line = false;
+  for (const auto& [name, line] : lines) {
+    if (!*line) continue;
+    o << (any_line ? ", " : ", \"lines\": {") << "\"" << name << "\": {\"u_px\": " << jsonNumber((*line)->centroid.x(), 8)
+      << ", \"v_px\": " << jsonNumber((*line)->centroid.y(), 8) << ", \"du\": " << jsonNumber((*line)->direction.x(), 8)
+      << ", \"dv\": " << jsonNumber((*line)->direction.y(), 8) << ", \"points\": " << (*line)->points << "}";
+    any_line = true;
+  }
+  if (any_line) o << "}";
   if (detection.markings) o << ", \"markings\": \"" << detection.markings->summary() << "\"";
   if (!detection.reason.empty()) o << ", \"reason\": \"" << jsonEscape(detection.reason) << "\"";
   o << "}\n";

@@ -7,6 +7,10 @@
 /// measurable:
 ///  1. a contrast image: the vegetation index 2 max(G - B, 0), which makes
 ///     asphalt, concrete and paint uniformly "not grass" (default), or grey;
+///     or either, chosen per frame (channel 2): the index where its two
+///     classes separate, the grey level where they do not (dry or wet
+///     ground, soil, snow, a colour cast, haze), smoothed by the measured
+///     sensor noise and trusted only where the painted markings confirm it;
 ///  2. straight pieces: with the vegetation index, the outlines of the
 ///     binarised pavement mask approximated by polygons (field boundaries and
 ///     grass texture never enter); with grey, Canny edges and probabilistic
@@ -59,7 +63,7 @@ using geometry::RunwayCorner;
 /// (scripts/detector_campaign.sh); the 14R sequence it is scored on was never
 /// used to choose them.
 struct DetectorParams {
-  double channel = 1;                   ///< 0: grey (luma), 1: vegetation index max(G - B, 0) x 2
+  double channel = 1;                   ///< 0: grey (luma), 1: vegetation index max(G - B, 0) x 2, 2: the index where it separates grass from pavement, else grey
   double blur_sigma_px = 1.2;           ///< Gaussian pre-smoothing of the contrast image
   double binarize = 1;                  ///< vegetation channel: Hough on the edges of the binarised pavement mask
   double polygon_epsilon_px = 1.0;      ///< tolerance of the polygon approximation of the mask outlines
@@ -101,6 +105,8 @@ struct DetectorParams {
   double stripes_min_width_px = 40;     ///< near-end width from which the threshold stripes are sought
   double photometric_adapt = 1;         ///< 1: an under-exposed frame's vegetation index scaled to a normal exposure's
   double unmarked_confidence = 0.5;     ///< confidence factor of a runway whose markings were sought and not found (MarkingEvidence::unmarked)
+  double min_vegetation_split = 35;     ///< channel 2: the vegetation index is read when its Otsu split is at least this
+  double noise_blur_per_dn = 0;         ///< smoothing raised to at least this times the frame's measured noise sigma (8-bit DN; 0: off)
 };
 
 struct ParameterInfo {
@@ -188,6 +194,9 @@ struct MarkingEvidence {
   /// and its standard deviation (NaN when not measured on both edges).
   double sides_begin_px[2] = {0.0, 0.0};
   double sides_begin_sigma_px[2] = {0.0, 0.0};
+  /// Each edge's side stripe found on at least 4 of the 5 scan lines next to
+  /// the near line (and on the stripe's line): no blast pad or stopway there.
+  bool sides_from_near[2] = {false, false};
   /// The near line was moved half-way up to where the side stripes begin,
   /// its variance that of the interval (the threshold stripes not found).
   bool near_moved_to_sides = false;
@@ -201,6 +210,17 @@ struct MarkingEvidence {
                           4 * edge_found[1] < edge_scans[1];
     return (stripes_searched && !stripes_found) || no_sides;
   }
+  /// Whether the markings say where the threshold is: the threshold stripes
+  /// found, the near line moved to where the side stripes begin, or both
+  /// edges' side stripes beginning at the near line (found right above it,
+  /// or beginning within 4 px or three of their sigmas: no blast pad or
+  /// stopway between).
+  bool thresholdConfirmed() const {
+    if (stripes_found || near_moved_to_sides) return true;
+    for (int e = 0; e < 2; ++e)
+      if (!sides_from_near[e] && !(sides_begin_px[e] <= std::max(4.0, 3.0 * sides_begin_sigma_px[e]))) return false;
+    return true;
+  }
   /// One line for reports and logs.
   std::string summary() const;
 };
@@ -210,6 +230,7 @@ struct Detection {
   bool tracking = false;                 ///< whether a prior restricted the search
   double time_ms = 0.0;
   std::string reason;                    ///< why nothing (or not all) was found
+  std::string contrast;                  ///< the contrast image searched: "vegetation" or "grey" (channel 2: the one reported)
   std::optional<ImageLine> left, right, near_line, far_line;
   /// What the painted markings said (DetectorParams::markings; markings.hpp).
   std::optional<MarkingEvidence> markings;
@@ -230,8 +251,23 @@ class RunwayDetector {
   Detection detect(const cv::Mat& image, const std::vector<CornerPrior>& priors = {}) const;
 
  private:
+  /// Channel 2: the vegetation index where it splits the frame
+  /// (vegetationSplit at least min_vegetation_split), else the grey level
+  /// and, where that finds nothing, the index with markings not contradicting.
+  Detection detectEitherChannel(const cv::Mat& image8, const std::vector<CornerPrior>& priors) const;
   DetectorParams params_;
 };
+
+/// Otsu's threshold of the vegetation index 2 max(G - B, 0) over an 8-bit
+/// BGR frame (every second row and column): 42 to 53 on the LFBO frames
+/// (grass at 80 to 120, pavement at 0 to 5), under 30 where the ground is not
+/// green or a colour cast, haze or a dark exposure takes the green out. 0 for
+/// a grey image.
+double vegetationSplit(const cv::Mat& image8);
+
+/// Standard deviation (8-bit DN) of an 8-bit image's sensor noise in its
+/// grey level, by Immerkaer's estimator (texture adds to it).
+double noiseSigma(const cv::Mat& image8);
 
 /// Lines and intersections (exposed for the tests).
 /// Weighted total-least-squares line through points, its variances from the

@@ -50,6 +50,7 @@ struct MarkingOptions {
   double contrast_dn = 20.0;        ///< a white marking exceeds the pavement beside it by this (8-bit grey)
   double stripes_min_width_px = 40; ///< runway width at the near line from which the stripes are sought
   double max_shoulder = 0.3;        ///< the side stripe is sought this far inside an edge (fraction of the width)
+  double sides_min_width_px = 4;    ///< runway width from which a scan line counts as a try for the side stripes
 };
 
 /// MarkingEvidence (what the markings said) is declared in detector.hpp.
