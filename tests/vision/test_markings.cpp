@@ -327,12 +327,15 @@ namespace {
 /// dark exposure in those worlds).
 const cv::Scalar kSoil(88, 104, 122);
 const cv::Scalar kWet(40, 53, 45);
+/// Ground under a bluish haze or white-balance cast: no green left at all.
+const cv::Scalar kHazy(70, 60, 64);
 
-/// The base above with the contrast image chosen per frame and smoothed by
-/// the measured noise (assets/detector/msaa4_any_ground.yaml).
-vision::DetectorParams anyGround() {
+/// The base above with the contrast image chosen per frame (2) or the grey
+/// level (0), smoothed by the measured noise
+/// (assets/detector/msaa4_any_ground.yaml: channel 2).
+vision::DetectorParams anyGround(double channel = 2) {
   vision::DetectorParams p = params(true);
-  p.channel = 2;
+  p.channel = channel;
   p.noise_blur_per_dn = 0.4;
   return p;
 }
@@ -372,31 +375,32 @@ TEST_CASE("noise sigma: Immerkaer's estimate of white noise on a smooth image", 
   CHECK(std::abs(sigma - std::sqrt(25.0 + 1.0 / 12.0)) < 0.25);
 }
 
-TEST_CASE("channel 2 on wet ground: the grey level, confirmed by the markings, gives the near corners",
-          "[vision][markings]") {
-  // A runway brighter than the ground around it. (Darker, on kSoil, its
-  // white side stripes are brighter than both and its outline is taken at
-  // their inner edge: the near corners come 1 to 9 px off with confident
-  // covariances, one reason why channel 2 is not the shipped default;
-  // docs/detector.md.)
+TEST_CASE("grey level on bare ground: confirmed by the markings, the near corners", "[vision][markings]") {
+  // A runway brighter than the wet ground around it, and darker than the
+  // soil: there its white side stripes are brighter than both, and the
+  // outline is found at their inner edge, the stripe's outer boundary (the
+  // runway's edge) outside it. The grey level alone (channel 0); channel 2
+  // takes it where the index finds nothing (below).
+  for (const cv::Scalar& ground : {kWet, kSoil})
   for (const double range : {450.0, 900.0}) {
     Approach a;
     a.range_m = range;
     a.height_m = 15.0 + range * std::tan(3.0 * M_PI / 180.0);
-    a.ground = kWet;
+    a.ground = ground;
     const cv::Mat image = render(a);
-    const vision::Detection d = vision::RunwayDetector(anyGround()).detect(image);
-    INFO("range " << range << ": " << d.reason << " / " << (d.markings ? d.markings->summary() : "no markings"));
+    const vision::Detection d = vision::RunwayDetector(anyGround(0)).detect(image);
+    INFO("ground " << ground << ", range " << range << ": " << d.reason << " / " << (d.markings ? d.markings->summary() : "no markings"));
     CHECK(d.contrast == "grey");
     REQUIRE(d.corners.size() == 2);
+    CHECK(d.find(geometry::RunwayCorner::NearLeft));
+    CHECK(d.find(geometry::RunwayCorner::NearRight));
     for (const auto& c : d.corners) {
-      CHECK((c.corner == geometry::RunwayCorner::NearLeft || c.corner == geometry::RunwayCorner::NearRight));
       const Vector2d t = truth(a, c.corner);
       INFO("corner " << geometry::cornerName(c.corner) << " error " << (c.uv - t).norm() << " px, nees " << nees(c, t));
-      // Within half a pixel; the covariance is 4 to 20 times too small here
-      // (NEES 16 to 42), as on the randomized worlds (docs/detector.md): the
-      // grey level's corners are not yet calibrated.
+      // Within half a pixel, covered by the covariance (without the model
+      // error grey_line_model_sigma_px NEES was 16 to 42 here).
       CHECK((c.uv - t).norm() < 0.5);
+      CHECK(nees(c, t) < 13.8);  // chi-square 2 dof, 99.9 %
     }
   }
 }
@@ -419,10 +423,31 @@ TEST_CASE("channel 2 on bare ground: an unmarked runway or a blast pad the marki
   INFO(pad.reason << " / " << (pad.markings ? pad.markings->summary() : "no markings"));
   REQUIRE(pad.markings);
   CHECK(pad.markings->stripes_found);
-  CHECK(pad.corners.size() == 2);
+  CHECK(pad.find(geometry::RunwayCorner::NearLeft));
+  CHECK(pad.find(geometry::RunwayCorner::NearRight));
   for (const auto& c : pad.corners) {
     const Vector2d t = truth(a, c.corner);
     INFO("corner " << geometry::cornerName(c.corner) << " error " << (c.uv - t).norm() << " px");
     CHECK((c.uv - t).norm() < 0.5);
+  }
+}
+
+TEST_CASE("channel 2: the vegetation index where it outlines the runway, else the grey level", "[vision][markings]") {
+  Approach a;
+  a.range_m = 900.0;
+  a.height_m = 15.0 + a.range_m * std::tan(3.0 * M_PI / 180.0);
+  for (const cv::Scalar& ground : {kSoil, kHazy}) {
+    a.ground = ground;
+    const cv::Mat image = render(a);
+    const vision::Detection d = vision::RunwayDetector(anyGround()).detect(image);
+    INFO("ground " << ground << ": " << d.reason);
+    // The soil's brown still reads as vegetation to the index (its split is
+    // low, but the pavement's outline holds, confirmed by the markings); the
+    // haze's blue leaves it nothing, and the grey level takes over.
+    CHECK(d.contrast == (ground == kSoil ? "vegetation" : "grey"));
+    CHECK(vision::vegetationSplit(image) < 35.0);
+    REQUIRE(d.find(geometry::RunwayCorner::NearLeft));
+    REQUIRE(d.find(geometry::RunwayCorner::NearRight));
+    for (const auto& c : d.corners) CHECK((c.uv - truth(a, c.corner)).norm() < 0.5);
   }
 }

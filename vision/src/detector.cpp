@@ -654,8 +654,19 @@ class Pipeline {
     // mean is no pavement level, and the walk counts the share of the row on
     // the grass's side of tau instead, as walkToGreyEnd does (paint covers at
     // most about half of a row, the threshold stripes' band included).
+    // Paint is brighter than the pavement and whatever surrounds it: on a
+    // runway darker than its surroundings the share would count it as
+    // ground, and the threshold stripes' band (half of its rows' width, the
+    // side stripes added) end the runway 30 m early. Samples brighter than
+    // both levels by marking_contrast are paint, on the pavement.
+    const double paint_level = std::max(pave, grass) + p_.marking_contrast;
     auto beyondNear = [&](double v) {
-      if (!vegetation_) return offPavementShare(hy, v, tau, [](const Vector2d&) { return false; }) - 0.7;
+      if (!vegetation_) {
+        const double share = offPavementShare(hy, v, tau, [](const Vector2d&) { return false; });
+        const double painted = offPavementShare(hy, v, paint_level, [](const Vector2d&) { return false; });
+        // hy.polarity > 0 (ground brighter): the share past tau includes the paint's.
+        return (hy.polarity > 0.0 ? share - painted : share) - 0.7;
+      }
       double in, ex;
       return rowSample(hy, v, &in, &ex) ? hy.polarity * (in - tau) : std::nan("");
     };
@@ -1066,6 +1077,10 @@ const std::vector<ParameterInfo>& parameterTable() {
        "channel 2: the vegetation index is the contrast image when the Otsu threshold of its histogram over the "
        "frame is at least this (the LFBO frames: 42 to 53 in every ground cover of the default world; dry, wet or "
        "bare ground, a colour cast: 0 to 28), else the grey level"},
+      {"grey_line_model_sigma_px", &P::grey_line_model_sigma_px, 0, 5, false,
+       "grey level: the lines' model error (line_model_sigma_px) is at least this (px): the markings place its "
+       "edges and its threshold (side stripes' outer boundaries, the threshold stripes' ends by the "
+       "cross-ratio), which blur and the stripes' own edges bias by a few tenths of a pixel"},
       {"noise_blur_per_dn", &P::noise_blur_per_dn, 0, 5, false,
        "the smoothing of the contrast image (blur_sigma_px and refine_blur_sigma_px) is raised to at least this "
        "times the sensor noise measured in the frame's grey level (sigma in 8-bit DN, Immerkaer's estimator); "
@@ -1257,23 +1272,20 @@ Detection RunwayDetector::detectEitherChannel(const cv::Mat& image, const std::v
   DetectorParams q = params_;
   q.channel = 1;
   if (vegetationSplit(image) >= params_.min_vegetation_split) return RunwayDetector(q).detect(image, priors);
-  // The index does not separate the ground from the pavement: the grey
-  // level first; where it finds no marked runway, the index still may (a
-  // bare ground's brown against the grey pavement), trusted only where the
-  // markings do not contradict it.
-  q.channel = 0;
-  Detection grey = RunwayDetector(q).detect(image, priors);
-  if (!grey.corners.empty()) return grey;
-  q.channel = 1;
+  // The index does not separate the ground from the pavement everywhere,
+  // but may still outline the runway (a brown soil or wet ground against
+  // grey pavement): it is tried first, trusted only where the markings do
+  // not contradict it; where it reports nothing, the grey level.
   Detection veg = RunwayDetector(q).detect(image, priors);
-  veg.time_ms += grey.time_ms;
   if (!veg.corners.empty() && veg.markings && veg.markings->unmarked()) {
     veg.corners.clear();
     veg.reason = "runway found but its markings were sought and not found";
   }
   if (!veg.corners.empty()) return veg;
-  grey.time_ms = veg.time_ms;
-  grey.reason = "grey level: " + grey.reason + "; vegetation index: " + veg.reason;
+  q.channel = 0;
+  Detection grey = RunwayDetector(q).detect(image, priors);
+  grey.time_ms += veg.time_ms;
+  if (grey.corners.empty()) grey.reason = "vegetation index: " + veg.reason + "; grey level: " + grey.reason;
   return grey;
 }
 
@@ -1561,6 +1573,7 @@ Detection RunwayDetector::detect(const cv::Mat& input, const std::vector<CornerP
     // 50th) once about half a sigma.
     mo.stripes_min_width_px = std::max(p.stripes_min_width_px, 50.0 * noise_blur);
     mo.sides_min_width_px = 25.0 * noise_blur;
+    mo.move_outward = !vegetation;
     return verifyMarkings(grey, box.x, box.y, *hy.left, *hy.right, hy.near_line ? &*hy.near_line : nullptr,
                           hy.far_line ? &*hy.far_line : nullptr, mo);
   };
@@ -1651,18 +1664,26 @@ Detection RunwayDetector::detect(const cv::Mat& input, const std::vector<CornerP
   // and would swell an unmarked runway's covariance 8 to 30 times.
   auto confirmedEdge = [&](int e) {
     const auto& m = out.markings;
-    return vegetation || (m && (m->edge_moved[e] || std::isfinite(m->edge_inset_px[e])));
+    return m && (m->edge_moved[e] || std::isfinite(m->edge_inset_px[e]));
   };
+  // And on ground brighter than the pavement, an edge not moved onto its
+  // side stripe may be the stripe's inner edge, the stripe as bright as the
+  // ground beyond (snow): the runway's edge lies up to a stripe's width
+  // further out, 0.9 m on runways 30 m wide or more (Annex 14, 5.2.7), a
+  // 33rd of the width at most (second moment w^2 / 3267).
   auto shoulderVariance = [&](const ImageLine& l, const Vector2d& x) {
     const int e = &l == &*h.left ? 0 : &l == &*h.right ? 1 : -1;
-    if (e < 0 || confirmedEdge(e) || std::abs(h.left->direction.y()) < 1e-6 || std::abs(h.right->direction.y()) < 1e-6)
+    if (e < 0 || vegetation || std::abs(h.left->direction.y()) < 1e-6 || std::abs(h.right->direction.y()) < 1e-6)
       return 0.0;
     const double w = uAtRow(h.right->centroid, h.right->direction, x.y()) - uAtRow(h.left->centroid, h.left->direction, x.y());
-    return std::isfinite(w) ? w * w / 108.0 : 0.0;
+    if (!std::isfinite(w)) return 0.0;
+    double var = confirmedEdge(e) ? 0.0 : w * w / 108.0;
+    if (h.polarity > 0.0 && !(out.markings && out.markings->edge_moved[e])) var += w * w / 3267.0;
+    return var;
   };
   auto lineVariance = [&](const ImageLine& l, const Vector2d& x) {
-    return p.covariance_scale * l.perpendicularVariance(x) + l.modelVariance(x, p.line_model_sigma_px) +
-           shoulderVariance(l, x);
+    const double model_sigma = vegetation ? p.line_model_sigma_px : std::max(p.line_model_sigma_px, p.grey_line_model_sigma_px);
+    return p.covariance_scale * l.perpendicularVariance(x) + l.modelVariance(x, model_sigma) + shoulderVariance(l, x);
   };
   // Which checks the runway's corners failed (the order of the checks
   // below), named in the reason when none is reported.

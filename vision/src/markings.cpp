@@ -95,7 +95,8 @@ std::vector<double> profile(const GreySampler& s, const Vector2d& a, const Vecto
 /// unit direction `in`), as a distance inward (px); NaN when none.
 double sideStripeInset(const GreySampler& s, const Vector2d& pe, const Vector2d& in, double width, double pavement,
                        const MarkingOptions& o) {
-  const double outside = 2.0;
+  // A side stripe is a 50th of a 45 m runway's width (0.9 m).
+  const double outside = o.move_outward ? std::max(2.0, width / 50.0 + 1.5) : 2.0;
   const Vector2d a = pe - outside * in, b = pe + (o.max_shoulder * width + 1.0) * in;
   if (!s.inside(a) || !s.inside(b)) return std::nan("");
   const std::vector<double> g = profile(s, a, b);
@@ -433,7 +434,8 @@ void sideStripes(const GreySampler& s, ImageLine& left, ImageLine& right, const 
       const Vector2d in = inward[e];
       const double w_n = w * std::abs(in.dot(f.across));
       // Only scan lines whose profile is in the image count as tried.
-      if (w_n < std::max(4.0, o.sides_min_width_px) || !s.inside(pe - 2.0 * in) || !s.inside(pe + (o.max_shoulder * w_n + 1.0) * in)) continue;
+      const double outside = o.move_outward ? std::max(2.0, w_n / 50.0 + 1.5) : 2.0;
+      if (w_n < std::max(4.0, o.sides_min_width_px) || !s.inside(pe - outside * in) || !s.inside(pe + (o.max_shoulder * w_n + 1.0) * in)) continue;
       ++ev.edge_scans[e];
       const double inset = sideStripeInset(s, pe, in, w_n, pavement, o);
       tried[e].emplace_back(tau, std::isfinite(inset) ? static_cast<int>(pts[e].size()) : -1);
@@ -482,7 +484,10 @@ void sideStripes(const GreySampler& s, ImageLine& left, ImageLine& right, const 
     // The floor: on an unshouldered runway the stripe's outer boundary lies
     // within about half a pixel outside the pavement's outline (measured on
     // the LFBO frames: -0.2 to -0.7 px on approach, 0 on the runway).
-    if (inset > std::max(kMinInsetPx, 3.0 * sigma) && ev.edge_inset_px[e] > kMinInsetPx) {
+    const bool moves_in = inset > std::max(kMinInsetPx, 3.0 * sigma) && ev.edge_inset_px[e] > kMinInsetPx;
+    const bool moves_out =
+        o.move_outward && inset < -std::max(kMinInsetPx, 3.0 * sigma) && ev.edge_inset_px[e] < -kMinInsetPx;
+    if (moves_in || moves_out) {
       ImageLine moved = *fitted;
       if (moved.direction.dot(edge.direction) < 0.0) moved.direction = -moved.direction;
       edge = moved;

@@ -106,6 +106,7 @@ struct DetectorParams {
   double photometric_adapt = 1;         ///< 1: an under-exposed frame's vegetation index scaled to a normal exposure's
   double unmarked_confidence = 0.5;     ///< confidence factor of a runway whose markings were sought and not found (MarkingEvidence::unmarked)
   double min_vegetation_split = 35;     ///< channel 2: the vegetation index is read when its Otsu split is at least this
+  double grey_line_model_sigma_px = 0.25; ///< grey level: line_model_sigma_px at least this (the markings' placement of the lines)
   double noise_blur_per_dn = 0;         ///< smoothing raised to at least this times the frame's measured noise sigma (8-bit DN; 0: off)
 };
 
