@@ -391,6 +391,9 @@ TEST_CASE("grey level on bare ground: confirmed by the markings, the near corner
     const vision::Detection d = vision::RunwayDetector(anyGround(0)).detect(image);
     INFO("ground " << ground << ", range " << range << ": " << d.reason << " / " << (d.markings ? d.markings->summary() : "no markings"));
     CHECK(d.contrast == "grey");
+    // The threshold stripes' middle on the axis (a wrong edge moves it).
+    REQUIRE(d.markings);
+    if (d.markings->stripes_found) CHECK(std::abs(d.markings->stripes_centre_fraction - 0.5) < 0.01);
     REQUIRE(d.corners.size() == 2);
     CHECK(d.find(geometry::RunwayCorner::NearLeft));
     CHECK(d.find(geometry::RunwayCorner::NearRight));

@@ -1627,6 +1627,14 @@ Detection RunwayDetector::detect(const cv::Mat& input, const std::vector<CornerP
   // reported only when its markings confirm it (rank 2).
   if (!vegetation && chosen_rank < 2)
     return finish("runway outline found in the grey level but not confirmed by its painted markings");
+  // The threshold stripes lie symmetric about the runway's axis (Annex 14,
+  // 5.2.4: from 3 m inside each edge): their outermost ones' middle off the
+  // edges' by more than half a stripe's pitch (0.04 of a 45 m runway's
+  // width: one outermost stripe missed) puts an edge off the runway (seed
+  // 102 frame 670: 0.575, its left corner 21.6 px off; its good frames
+  // 0.500 to 0.501).
+  if (!vegetation && out.markings && std::abs(out.markings->stripes_centre_fraction - 0.5) > 0.04)
+    return finish("runway outline found in the grey level but its threshold stripes off its axis");
   // Shoulders are paved alike on both sides (Annex 14, 3.2): side stripes
   // found at insets differing by more than a twentieth of the width put one
   // edge on other paint.

@@ -246,6 +246,8 @@ bool thresholdStripes(const GreySampler& s, const ImageLine& left, const ImageLi
   }
   if (on_fraction.size() < 4) return false;
   ev.stripe_count = static_cast<int>(on_fraction.size());
+  ev.stripes_centre_fraction = 0.5 * (*std::min_element(on_fraction.begin(), on_fraction.end()) +
+                                      *std::max_element(on_fraction.begin(), on_fraction.end()));
   // The threshold at lateral fractions [from, to) of the stripes: their mean
   // brightness above that of the gaps between them crosses half its value
   // at the band's ends (sub-pixel); the cross-ratio of the ends and the

@@ -42,6 +42,7 @@
 #include <Eigen/Core>
 #include <algorithm>
 #include <array>
+#include <limits>
 #include <optional>
 #include <string>
 #include <vector>
@@ -190,6 +191,10 @@ struct MarkingEvidence {
   double threshold_shift_px = 0.0;  ///< threshold from the stripes minus the near line, px up the axis
   double threshold_sigma_px = 0.0;  ///< its standard deviation
   bool stripes_rotated = false;     ///< the stripes' two halves turned the threshold line
+  /// Middle of the outermost threshold stripes as a fraction of the width
+  /// between the edges (0.5 when the edges are the runway's or shoulders
+  /// alike; NaN when the stripes were not found).
+  double stripes_centre_fraction = std::numeric_limits<double>::quiet_NaN();
   bool near_moved = false;
   /// Where each edge's side stripe begins, px up the axis from the near line,
   /// and its standard deviation (NaN when not measured on both edges).
