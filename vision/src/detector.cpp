@@ -965,7 +965,8 @@ const std::vector<ParameterInfo>& parameterTable() {
       {"channel", &P::channel, 0, 2, true,
        "contrast image: 0 grey (luma), 1 vegetation index 2 max(G - B, 0) (pavement, paint and concrete are grey, "
        "grass is green), 2 per frame: the vegetation index where its Otsu split between two classes is at least "
-       "min_vegetation_split (green grass beside grey pavement), else the grey level; grey input images always "
+       "min_vegetation_split (green grass beside grey pavement); below it the index's runway if its markings do "
+       "not contradict it, else the grey level; grey input images always "
        "use 0. With the grey level, a runway whose markings were sought and not found is not reported, and an "
        "edge the side stripes do not confirm may be a paved shoulder's (its covariance says so)"},
       {"blur_sigma_px", &P::blur_sigma_px, 0, 5, false, "Gaussian smoothing of the contrast image (px; 0: none)"},

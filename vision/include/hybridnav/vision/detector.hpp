@@ -8,9 +8,10 @@
 ///  1. a contrast image: the vegetation index 2 max(G - B, 0), which makes
 ///     asphalt, concrete and paint uniformly "not grass" (default), or grey;
 ///     or either, chosen per frame (channel 2): the index where its two
-///     classes separate, the grey level where they do not (dry or wet
-///     ground, soil, snow, a colour cast, haze), smoothed by the measured
-///     sensor noise and trusted only where the painted markings confirm it;
+///     classes separate; where they do not (dry or wet ground, soil, snow,
+///     a colour cast, haze) the index's runway if its markings do not
+///     contradict it, else the grey level, smoothed by the measured sensor
+///     noise and trusted only where the painted markings confirm it;
 ///  2. straight pieces: with the vegetation index, the outlines of the
 ///     binarised pavement mask approximated by polygons (field boundaries and
 ///     grass texture never enter); with grey, Canny edges and probabilistic
@@ -64,7 +65,7 @@ using geometry::RunwayCorner;
 /// (scripts/detector_campaign.sh); the 14R sequence it is scored on was never
 /// used to choose them.
 struct DetectorParams {
-  double channel = 1;                   ///< 0: grey (luma), 1: vegetation index max(G - B, 0) x 2, 2: the index where it separates grass from pavement, else grey
+  double channel = 1;                   ///< 0: grey (luma), 1: vegetation index max(G - B, 0) x 2, 2: per frame (detectEitherChannel)
   double blur_sigma_px = 1.2;           ///< Gaussian pre-smoothing of the contrast image
   double binarize = 1;                  ///< vegetation channel: Hough on the edges of the binarised pavement mask
   double polygon_epsilon_px = 1.0;      ///< tolerance of the polygon approximation of the mask outlines
