@@ -4,9 +4,10 @@
 # least min_vegetation_split, 35 by default, else the grey level, which reports
 # only a runway its painted markings confirm, near corners only) and the
 # smoothing raised to 0.4 px per DN of the noise measured in the frame. Not the
-# default: on the randomized worlds it gains little and its grey-level corners'
-# covariances are 4 to 20 times too small (docs/detector.md, "Randomized
-# worlds"). Use with --params.
+# default: on the randomized worlds it gains a few corners within 1.6 km, costs
+# some where the vegetation index's runway is unmarked, and takes 25 to 35 ms a
+# 1280x1024 frame instead of 6 to 7 (docs/detector.md, "A grey-level path the
+# markings confirm"). The LFBO world's detections are the same. Use with --params.
 edge_quantisation_px: 0.25   # 1 / samples per pixel
 far_end_by_grey: 1
 area_edges: 1
