@@ -407,11 +407,14 @@ class Pipeline {
   /// image past tau) or a grey level more than luma_step / 2 from the
   /// pavement's; nan where the row cannot be sampled.
   double offPavementShare(const Hypothesis& hy, double v, double tau, double pave_luma, double luma_step) const {
-    return offPavementShare(hy, v, tau, [&](const Vector2d& x) { return std::abs(luma_(x) - pave_luma) > 0.5 * luma_step; });
+    return interiorShare(hy, v, [&](const Vector2d& x) {
+      return hy.polarity * (r_(x) - tau) > 0.0 || std::abs(luma_(x) - pave_luma) > 0.5 * luma_step;
+    });
   }
-  /// The same share with the contrast image's test alone (or `also_off`).
-  template <class AlsoOff>
-  double offPavementShare(const Hypothesis& hy, double v, double tau, const AlsoOff& also_off) const {
+  /// Share of the interior at row v (as offPavementShare samples it) for
+  /// which off(x) holds; nan where the row cannot be sampled.
+  template <class Off>
+  double interiorShare(const Hypothesis& hy, double v, const Off& off_at) const {
     const double ul = uAtRow(hy.lp, hy.ld, v), ur = uAtRow(hy.rp, hy.rd, v);
     const double w = ur - ul;
     if (!(w >= 4.0) || !r_.inside({ul, v}) || !r_.inside({ur, v})) return std::nan("");
@@ -422,7 +425,7 @@ class Pipeline {
       if (std::abs(f - 0.5) < 0.06) continue;
       const Vector2d x(ul + w * f, v);
       ++count;
-      if (hy.polarity * (r_(x) - tau) > 0.0 || also_off(x)) ++off;
+      if (off_at(x)) ++off;
     }
     return count > 0 ? static_cast<double>(off) / count : std::nan("");
   }
@@ -661,12 +664,12 @@ class Pipeline {
     // both levels by marking_contrast are paint, on the pavement.
     const double paint_level = std::max(pave, grass) + p_.marking_contrast;
     auto beyondNear = [&](double v) {
-      if (!vegetation_) {
-        const double share = offPavementShare(hy, v, tau, [](const Vector2d&) { return false; });
-        const double painted = offPavementShare(hy, v, paint_level, [](const Vector2d&) { return false; });
-        // hy.polarity > 0 (ground brighter): the share past tau includes the paint's.
-        return (hy.polarity > 0.0 ? share - painted : share) - 0.7;
-      }
+      if (!vegetation_)
+        return interiorShare(hy, v, [&](const Vector2d& x) {
+                 const double r = r_(x);
+                 return hy.polarity * (r - tau) > 0.0 && !(hy.polarity > 0.0 && r > paint_level);
+               }) -
+               0.7;
       double in, ex;
       return rowSample(hy, v, &in, &ex) ? hy.polarity * (in - tau) : std::nan("");
     };
@@ -919,6 +922,12 @@ double exposureGain(const cv::Mat& image8) {
       break;
     }
   return median < kDarkMedian ? std::min(kMaxGain, 100.0 / std::max(1, median)) : 1.0;
+}
+
+/// Whether B, G, R planes differ anywhere (a grey photograph decoded as
+/// BGR has three equal ones).
+bool coloured(const cv::Mat (&ch)[3]) {
+  return cv::norm(ch[1], ch[0], cv::NORM_INF) > 0.0 || cv::norm(ch[2], ch[1], cv::NORM_INF) > 0.0;
 }
 
 /// The image box (clipped) holding a hypothesis between its near line and
@@ -1271,6 +1280,13 @@ double noiseSigma(const cv::Mat& image8) {
 
 Detection RunwayDetector::detectEitherChannel(const cv::Mat& image, const std::vector<CornerPrior>& priors) const {
   DetectorParams q = params_;
+  // A grey image has no vegetation index: the grey level alone.
+  cv::Mat ch[3];
+  if (image.channels() == 3) cv::split(image, ch);
+  if (image.channels() != 3 || !coloured(ch)) {
+    q.channel = 0;
+    return RunwayDetector(q).detect(image, priors);
+  }
   q.channel = 1;
   if (vegetationSplit(image) >= params_.min_vegetation_split) return RunwayDetector(q).detect(image, priors);
   // The index does not separate the ground from the pavement everywhere,
@@ -1356,8 +1372,7 @@ Detection RunwayDetector::detect(const cv::Mat& input, const std::vector<CornerP
   // decoded as BGR (all three channels equal), takes the grey path.
   cv::Mat ch[3];
   if (image.channels() == 3) cv::split(region, ch);  // B, G, R
-  const bool colour = image.channels() == 3 && (cv::norm(ch[1], ch[0], cv::NORM_INF) > 0.0 ||
-                                                cv::norm(ch[2], ch[1], cv::NORM_INF) > 0.0);
+  const bool colour = image.channels() == 3 && coloured(ch);
   const bool vegetation = p.channel >= 0.5 && colour;
   out.contrast = vegetation ? "vegetation" : "grey";
   cv::Mat lf;  // vegetation channel with far_end_by_grey: the grey image too, for the far end
@@ -1578,15 +1593,11 @@ Detection RunwayDetector::detect(const cv::Mat& input, const std::vector<CornerP
     return verifyMarkings(grey, box.x, box.y, *hy.left, *hy.right, hy.near_line ? &*hy.near_line : nullptr,
                           hy.far_line ? &*hy.far_line : nullptr, mo);
   };
-  // How strongly the markings confirm a runway: 2 the threshold stripes, or
-  // the side stripes along both edges on half of their scan lines or more;
-  // 0 sought where a marked runway shows them and not found; 1 neither.
+  // How strongly the markings confirm a runway: 2 MarkingEvidence::marked,
+  // 0 unmarked (sought where a marked runway shows them, not found), 1 neither.
   auto markingRank = [](const std::optional<MarkingEvidence>& m) {
     if (!m) return 1;
-    const bool sides = m->edge_scans[0] >= 12 && m->edge_scans[1] >= 12 && 2 * m->edge_found[0] >= m->edge_scans[0] &&
-                       2 * m->edge_found[1] >= m->edge_scans[1];
-    if (m->stripes_found || sides) return 2;
-    return m->unmarked() ? 0 : 1;
+    return m->marked() ? 2 : m->unmarked() ? 0 : 1;
   };
   // Refine the best few distinct hypotheses. With the vegetation index the
   // first that completes is kept (the score order is the preference order:

@@ -90,13 +90,19 @@ std::vector<double> profile(const GreySampler& s, const Vector2d& a, const Vecto
   return g;
 }
 
+/// How far outside a hypothesised edge (px) the side stripe is sought on a
+/// runway `width` px wide: 2 px, or with move_outward a stripe's width (a
+/// 50th of a 45 m runway's: 0.9 m) plus 1.5 px.
+double stripeSearchOutside(double width, const MarkingOptions& o) {
+  return o.move_outward ? std::max(2.0, width / 50.0 + 1.5) : 2.0;
+}
+
 /// The side stripe of one edge on one scan line: the outer boundary of the
 /// first bright ridge inward from the hypothesised edge point `pe` (inward
 /// unit direction `in`), as a distance inward (px); NaN when none.
 double sideStripeInset(const GreySampler& s, const Vector2d& pe, const Vector2d& in, double width, double pavement,
                        const MarkingOptions& o) {
-  // A side stripe is a 50th of a 45 m runway's width (0.9 m).
-  const double outside = o.move_outward ? std::max(2.0, width / 50.0 + 1.5) : 2.0;
+  const double outside = stripeSearchOutside(width, o);
   const Vector2d a = pe - outside * in, b = pe + (o.max_shoulder * width + 1.0) * in;
   if (!s.inside(a) || !s.inside(b)) return std::nan("");
   const std::vector<double> g = profile(s, a, b);
@@ -436,8 +442,9 @@ void sideStripes(const GreySampler& s, ImageLine& left, ImageLine& right, const 
       const Vector2d in = inward[e];
       const double w_n = w * std::abs(in.dot(f.across));
       // Only scan lines whose profile is in the image count as tried.
-      const double outside = o.move_outward ? std::max(2.0, w_n / 50.0 + 1.5) : 2.0;
-      if (w_n < std::max(4.0, o.sides_min_width_px) || !s.inside(pe - outside * in) || !s.inside(pe + (o.max_shoulder * w_n + 1.0) * in)) continue;
+      if (w_n < std::max(4.0, o.sides_min_width_px) || !s.inside(pe - stripeSearchOutside(w_n, o) * in) ||
+          !s.inside(pe + (o.max_shoulder * w_n + 1.0) * in))
+        continue;
       ++ev.edge_scans[e];
       const double inset = sideStripeInset(s, pe, in, w_n, pavement, o);
       tried[e].emplace_back(tau, std::isfinite(inset) ? static_cast<int>(pts[e].size()) : -1);

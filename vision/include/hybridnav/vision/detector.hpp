@@ -228,6 +228,14 @@ struct MarkingEvidence {
       if (!sides_from_near[e] && !(sides_begin_px[e] <= std::max(4.0, 3.0 * sides_begin_sigma_px[e]))) return false;
     return true;
   }
+  /// Whether the markings confirm a runway: its threshold stripes found, or
+  /// its side stripes along both edges on half or more of at least 12 scan
+  /// lines each.
+  bool marked() const {
+    const bool sides = edge_scans[0] >= 12 && edge_scans[1] >= 12 && 2 * edge_found[0] >= edge_scans[0] &&
+                       2 * edge_found[1] >= edge_scans[1];
+    return stripes_found || sides;
+  }
   /// One line for reports and logs.
   std::string summary() const;
 };
@@ -259,8 +267,9 @@ class RunwayDetector {
 
  private:
   /// Channel 2: the vegetation index where it splits the frame
-  /// (vegetationSplit at least min_vegetation_split), else the grey level
-  /// and, where that finds nothing, the index with markings not contradicting.
+  /// (vegetationSplit at least min_vegetation_split); else the index's
+  /// runway if its markings do not contradict it, and where that reports
+  /// nothing, the grey level. A grey image: the grey level.
   Detection detectEitherChannel(const cv::Mat& image8, const std::vector<CornerPrior>& priors) const;
   DetectorParams params_;
 };
