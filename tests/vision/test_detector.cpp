@@ -745,8 +745,23 @@ TEST_CASE("a quadrilateral as wide at its far end as at its near end is no runwa
                                              Vector2d(350.1, 300.4)};
   const vision::Detection d = vision::RunwayDetector().detect(syntheticRunway(rectangle));
   CHECK(d.corners.empty());
-  // Converging by 10 %: a runway from about 10 times its length.
-  const std::array<Vector2d, 4> runway = {Vector2d(290.3, 400.6), Vector2d(350.1, 400.6), Vector2d(293.3, 300.4),
-                                          Vector2d(347.1, 300.4)};
+  // Converging by 20 %: a runway from about 4 times its length, its edges
+  // meeting 500 px above the near end, 100 px above the image.
+  const std::array<Vector2d, 4> runway = {Vector2d(290.3, 400.6), Vector2d(350.1, 400.6), Vector2d(296.3, 300.4),
+                                          Vector2d(344.1, 300.4)};
   CHECK(vision::RunwayDetector().detect(syntheticRunway(runway)).corners.size() == 4);
+}
+
+TEST_CASE("edges that meet far off the image are no runway: a mast's sides", "[vision][detector]") {
+  // A grey mast standing in the grass, 8.1 px wide at its foot and tapering
+  // to 6.1 px above the image: its sides meet 1860 px above its foot, where
+  // a runway's edges meet on the horizon, in view or near it.
+  const std::array<Vector2d, 4> mast = {Vector2d(300.3, 400.6), Vector2d(308.4, 400.6), Vector2d(301.3, -60.0),
+                                        Vector2d(307.4, -60.0)};
+  const vision::Detection d = vision::RunwayDetector().detect(syntheticRunway(mast));
+  CHECK(d.corners.empty());
+  // Converging to a vanishing point 300 px above the image: a runway's near end.
+  const std::array<Vector2d, 4> runway = {Vector2d(300.3, 400.6), Vector2d(340.4, 400.6), Vector2d(318.3, -60.0),
+                                          Vector2d(322.4, -60.0)};
+  CHECK(vision::RunwayDetector().detect(syntheticRunway(runway)).corners.size() == 2);
 }

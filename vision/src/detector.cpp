@@ -1488,6 +1488,14 @@ Detection RunwayDetector::detect(const cv::Mat& input, const std::vector<CornerP
   DetectorParams pipeline_params = p;
   pipeline_params.error_correlation_px = std::max(p.error_correlation_px, 2.0 * noise_blur);
   const Pipeline pipeline(pipeline_params, cf, rf, lf, vf, roi.tl(), width, height, vegetation);
+  // The edges of a flat runway meet on the horizon, which a camera looking
+  // ahead holds in view or near it: a vanishing point farther than one image
+  // size outside the image would put the camera looking down more steeply
+  // than its field of view (a cockpit window's pillars, nearly parallel,
+  // meet thousands of pixels above; a mast's sides, parallel, nowhere).
+  auto nearView = [&](const Vector2d& vp) {
+    return vp.x() >= -width && vp.x() <= 2.0 * width && vp.y() >= -height;
+  };
   std::vector<Hypothesis> hyps;
   const std::vector<double> polarities = vegetation ? std::vector<double>{1.0} : std::vector<double>{1.0, -1.0};
   for (double pol : polarities)
@@ -1500,12 +1508,8 @@ Detection RunwayDetector::detect(const cv::Mat& input, const std::vector<CornerP
         const double v_bot = std::max(L.a.y(), R.a.y());
         const double v_top = std::min(L.b.y(), R.b.y());
         if (!(vp->y() < v_top - 1.0)) continue;
-        // The edges of a flat runway meet on the horizon, which a camera
-        // looking ahead holds in view or near it: a vanishing point farther
-        // than one image size outside the image would put the camera looking
-        // down more steeply than its field of view (a cockpit window's
-        // pillars, nearly parallel, meet thousands of pixels above).
-        if (!vegetation && !(vp->x() >= -width && vp->x() <= 2.0 * width && vp->y() >= -height)) continue;
+        // (The vegetation index: its fitted edges, below.)
+        if (!vegetation && !nearView(*vp)) continue;
         const double w_bot = uAtRow(R.a, R.dir, v_bot) - uAtRow(L.a, L.dir, v_bot);
         if (!(w_bot >= p.min_width_px)) continue;
         // The segments must overlap in rows or nearly (one edge seen in pieces).
@@ -1619,6 +1623,12 @@ Detection RunwayDetector::detect(const cv::Mat& input, const std::vector<CornerP
     const bool ok = pipeline.complete(h);
     done.push_back(h);
     if (!ok) continue;
+    // The fitted edges too: the segments' pair may meet in view while the
+    // lines fitted to the whole outline are parallel.
+    if (h.left && h.right) {
+      const auto vp = intersect(*h.left, *h.right);
+      if (!vp || !nearView(*vp)) continue;
+    }
     const auto evidence = checkMarkings(h);
     const int rank = markingRank(evidence);
     if (rank > chosen_rank) {
