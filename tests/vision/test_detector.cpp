@@ -287,6 +287,10 @@ TEST_CASE("detector on a synthetic anti-aliased runway: sub-pixel corners, hones
   const vision::Detection d = detector.detect(image);
   INFO(d.reason);
   REQUIRE(d.corners.size() == 4);
+  // One shade from edge to edge: no shoulder's boundary inside.
+  REQUIRE(d.markings);
+  CHECK_FALSE(d.markings->inner_step[0]);
+  CHECK_FALSE(d.markings->inner_step[1]);
   for (const auto& c : d.corners) {
     const Vector2d e = c.uv - truth[static_cast<int>(c.corner)];
     INFO(geometry::cornerName(c.corner) << " error " << e.transpose());
@@ -764,4 +768,53 @@ TEST_CASE("edges that meet far off the image are no runway: a mast's sides", "[v
   const std::array<Vector2d, 4> runway = {Vector2d(300.3, 400.6), Vector2d(340.4, 400.6), Vector2d(318.3, -60.0),
                                           Vector2d(322.4, -60.0)};
   CHECK(vision::RunwayDetector().detect(syntheticRunway(runway)).corners.size() == 2);
+}
+
+TEST_CASE("paved shoulders the side stripes do not confirm enter the corners' covariance", "[vision][detector]") {
+  // A runway with shoulders a sixth of its width a side (Annex 14: 7.5 m on
+  // a 45 m runway), as grey as it to the vegetation index, no paint: its
+  // outline is the shoulders' outer edge, 20 px off at the near end.
+  constexpr int kScale = 8, kWidth = 640, kHeight = 512;
+  cv::Mat big(kHeight * kScale, kWidth * kScale, CV_8UC3, cv::Scalar(60, 120, 95));
+  auto quad = [&](const std::array<Vector2d, 4>& c /* NL, NR, FL, FR */, const cv::Scalar& colour) {
+    auto pt = [&](const Vector2d& p) {
+      return cv::Point(static_cast<int>(std::lround((p.x() + 0.5) * kScale * 16.0)),
+                       static_cast<int>(std::lround((p.y() + 0.5) * kScale * 16.0)));
+    };
+    const std::vector<cv::Point> poly = {pt(c[0]), pt(c[2]), pt(c[3]), pt(c[1])};
+    cv::fillConvexPoly(big, poly, colour, cv::LINE_8, 4);
+  };
+  const std::array<Vector2d, 4> runway = {Vector2d(260.3, 420.6), Vector2d(380.1, 420.6), Vector2d(305.3, 250.4),
+                                          Vector2d(335.1, 250.4)};
+  std::array<Vector2d, 4> shoulders = runway;
+  for (int end = 0; end < 2; ++end) {
+    const Vector2d l = runway[2 * end], r = runway[2 * end + 1], out = (r - l) / 6.0;
+    shoulders[2 * end] = l - out;
+    shoulders[2 * end + 1] = r + out;
+  }
+  quad(shoulders, cv::Scalar(112, 110, 110));
+  quad(runway, cv::Scalar(90, 88, 88));
+  cv::Mat image;
+  cv::resize(big, image, cv::Size(kWidth, kHeight), 0.0, 0.0, cv::INTER_AREA);
+  const vision::Detection d = vision::RunwayDetector().detect(image);
+  REQUIRE(d.markings);
+  CHECK(d.markings->unmarked());
+  // The grey level shows the shoulders' boundary 20 px inside both edges.
+  for (int e = 0; e < 2; ++e) {
+    CHECK(d.markings->inner_step[e]);
+    CHECK(d.markings->inner_step_px[e] == Approx(20.0).margin(1.5));
+  }
+  int near = 0;
+  for (const auto& c : d.corners) {
+    const Vector2d truth = runway[static_cast<std::size_t>(c.corner)];
+    const Vector2d e = c.uv - truth;
+    INFO("corner " << static_cast<int>(c.corner) << " error " << e.transpose() << " sigma_u "
+                   << std::sqrt(c.cov_px2(0, 0)));
+    if (c.corner == vision::RunwayCorner::NearLeft || c.corner == vision::RunwayCorner::NearRight) {
+      ++near;
+      CHECK(e.norm() > 10.0);  // on the shoulders' edge, as the outline
+    }
+    CHECK(e.dot(c.cov_px2.inverse() * e) < 9.21);  // inside the filter's 99 % gate
+  }
+  CHECK(near == 2);
 }

@@ -1688,14 +1688,18 @@ Detection RunwayDetector::detect(const cv::Mat& input, const std::vector<CornerP
   // where it is), the edge may be a shoulder's outer edge. Annex 14 (3.2.1)
   // asks for shoulders making a 45 m runway 60 m wide, 7.5 m a side, a sixth
   // of the width: an edge anywhere over [0, w / 6] out of the runway's
-  // (second moment w^2 / 108 about the edge found) enters its variance. Not
-  // with the vegetation index: it changed none of the LFBO frames' corners
-  // (the side stripes confirm their edges) nor the tuning worlds' figures,
-  // and would swell an unmarked runway's covariance 8 to 30 times.
+  // (second moment w^2 / 108 about the edge found) enters its variance.
+  // The vegetation index takes shoulders for pavement too (seed 206 of the
+  // randomized worlds, 1.6 km: the outline on the shoulders' outer edges,
+  // 9 px off at sigma 0.4 px, the side stripes too faint to be found): there
+  // the term applies where the grey level shows a shoulder's boundary inside
+  // the edge (MarkingEvidence::inner_step) and no side stripe confirms it;
+  // an unpainted runway of one shade keeps its fitted covariance.
   auto confirmedEdge = [&](int e) {
     const auto& m = out.markings;
     return m && (m->edge_moved[e] || std::isfinite(m->edge_inset_px[e]));
   };
+  auto shoulderPossible = [&](int e) { return !vegetation || (out.markings && out.markings->inner_step[e]); };
   // And on ground brighter than the pavement, an edge not moved onto its
   // side stripe may be the stripe's inner edge, the stripe as bright as the
   // ground beyond (snow): the runway's edge lies up to a stripe's width
@@ -1703,12 +1707,11 @@ Detection RunwayDetector::detect(const cv::Mat& input, const std::vector<CornerP
   // 33rd of the width at most (second moment w^2 / 3267).
   auto shoulderVariance = [&](const ImageLine& l, const Vector2d& x) {
     const int e = &l == &*h.left ? 0 : &l == &*h.right ? 1 : -1;
-    if (e < 0 || vegetation || std::abs(h.left->direction.y()) < 1e-6 || std::abs(h.right->direction.y()) < 1e-6)
-      return 0.0;
+    if (e < 0 || std::abs(h.left->direction.y()) < 1e-6 || std::abs(h.right->direction.y()) < 1e-6) return 0.0;
     const double w = uAtRow(h.right->centroid, h.right->direction, x.y()) - uAtRow(h.left->centroid, h.left->direction, x.y());
     if (!std::isfinite(w)) return 0.0;
-    double var = confirmedEdge(e) ? 0.0 : w * w / 108.0;
-    if (h.polarity > 0.0 && !(out.markings && out.markings->edge_moved[e])) var += w * w / 3267.0;
+    double var = confirmedEdge(e) || !shoulderPossible(e) ? 0.0 : w * w / 108.0;
+    if (!vegetation && h.polarity > 0.0 && !(out.markings && out.markings->edge_moved[e])) var += w * w / 3267.0;
     return var;
   };
   auto lineVariance = [&](const ImageLine& l, const Vector2d& x) {

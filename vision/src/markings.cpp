@@ -125,6 +125,33 @@ double sideStripeInset(const GreySampler& s, const Vector2d& pe, const Vector2d&
   return std::nan("");
 }
 
+/// The strongest step in the grey level inside an edge on one scan line,
+/// between 1.5 px and max_shoulder of the width in: the distance (px) at which
+/// the medians of the windows either side (0.03 of the width, 1.5 px at least:
+/// a side stripe narrower than half a window leaves them) differ the most, and
+/// that difference (inner minus outer, DN); NaN where the profile has no room
+/// for two windows.
+std::pair<double, double> innerStep(const GreySampler& s, const Vector2d& pe, const Vector2d& in, double width,
+                                    const MarkingOptions& o) {
+  const double from = 1.5, to = o.max_shoulder * width, half = std::max(1.5, 0.03 * width);
+  if (!(to - from >= 2.0 * half + 1.0)) return {std::nan(""), 0.0};
+  const Vector2d a = pe + from * in, b = pe + to * in;
+  if (!s.inside(a) || !s.inside(b)) return {std::nan(""), 0.0};
+  const std::vector<double> g = profile(s, a, b);
+  const double step = (b - a).norm() / static_cast<double>(g.size() - 1);
+  const int m = std::max(1, static_cast<int>(std::lround(half / step)));
+  double best = 0.0, at = std::nan("");
+  for (int k = m; k + m < static_cast<int>(g.size()); ++k) {
+    const double outer = percentile(std::vector<double>(g.begin() + (k - m), g.begin() + k), 0.5);
+    const double inner = percentile(std::vector<double>(g.begin() + (k + 1), g.begin() + (k + 1 + m)), 0.5);
+    if (std::abs(inner - outer) > std::abs(best)) {
+      best = inner - outer;
+      at = from + k * step;
+    }
+  }
+  return {at, best};
+}
+
 /// Robust total-least-squares line through points (two rejection passes).
 std::optional<ImageLine> robustLine(std::vector<Vector2d> pts) {
   if (pts.size() < 4) return std::nullopt;
@@ -423,6 +450,10 @@ void sideStripes(const GreySampler& s, ImageLine& left, ImageLine& right, const 
   }
   std::vector<Vector2d> pts[2];
   std::vector<double> inset_fraction[2];
+  // Per edge, the inner steps strong enough (half a marking's contrast):
+  // their distance in as a fraction of the width, and their sign.
+  std::vector<double> step_fraction[2], step_sign[2];
+  int step_tried[2] = {0, 0};
   // Per edge, every scan line tried: its tau and, if a stripe was found, the
   // index of its point (-1 otherwise; -2 once the point is found off the
   // stripe's line).
@@ -446,6 +477,12 @@ void sideStripes(const GreySampler& s, ImageLine& left, ImageLine& right, const 
           !s.inside(pe + (o.max_shoulder * w_n + 1.0) * in))
         continue;
       ++ev.edge_scans[e];
+      const auto [step_at, step_dn] = innerStep(s, pe, in, w_n, o);
+      step_tried[e] += std::isfinite(step_at);
+      if (std::isfinite(step_at) && std::abs(step_dn) >= 0.5 * o.contrast_dn) {
+        step_fraction[e].push_back(step_at / w_n);
+        step_sign[e].push_back(step_dn > 0.0 ? 1.0 : -1.0);
+      }
       const double inset = sideStripeInset(s, pe, in, w_n, pavement, o);
       tried[e].emplace_back(tau, std::isfinite(inset) ? static_cast<int>(pts[e].size()) : -1);
       if (!std::isfinite(inset)) continue;
@@ -453,6 +490,26 @@ void sideStripes(const GreySampler& s, ImageLine& left, ImageLine& right, const 
       pts[e].push_back(pe + inset * in);
       inset_fraction[e].push_back(inset / w_n);
     }
+  }
+  for (int e = 0; e < 2; ++e) {
+    // One sign, one fraction of the width (both lines run to the vanishing
+    // point) within three robust deviations, on a quarter of at least 12
+    // scan lines wide enough to tell (as the side stripes: haze and
+    // resolution take the far ones).
+    const int needed = std::max(6, step_tried[e] / 4);
+    if (step_tried[e] < 12 || static_cast<int>(step_fraction[e].size()) < needed) continue;
+    const double sign = percentile(step_sign[e], 0.5) >= 0.0 ? 1.0 : -1.0;
+    std::vector<double> same;
+    for (std::size_t i = 0; i < step_fraction[e].size(); ++i)
+      if (step_sign[e][i] == sign) same.push_back(step_fraction[e][i]);
+    const double median = percentile(same, 0.5);
+    std::vector<double> deviation;
+    for (double x : same) deviation.push_back(std::abs(x - median));
+    const double limit = std::max(3.0 * 1.4826 * percentile(deviation, 0.5), 0.01);
+    const auto consistent = std::count_if(deviation.begin(), deviation.end(), [&](double d) { return d <= limit; });
+    if (consistent < needed) continue;
+    ev.inner_step[e] = true;
+    ev.inner_step_px[e] = median * f.width * std::abs(inward[e].dot(f.across));
   }
   std::optional<StripesStart> start[2];
   for (int e = 0; e < 2; ++e) {
@@ -559,6 +616,12 @@ std::string MarkingEvidence::summary() const {
                 threshold_shift_px, threshold_sigma_px, near_moved && !near_moved_to_sides ? ", near line moved" : "",
                 near_moved_to_sides ? "; side stripes begin above the near line: near line moved half-way" : "");
   std::string out = buf;
+  if (inner_step[0] || inner_step[1]) {
+    char more[96];
+    std::snprintf(more, sizeof more, "; grey step inside the edges %.2f / %.2f px", inner_step[0] ? inner_step_px[0] : std::nan(""),
+                  inner_step[1] ? inner_step_px[1] : std::nan(""));
+    out += more;
+  }
   if (near_moved_to_sides) {
     char more[96];
     std::snprintf(more, sizeof more, " (%.1f / %.1f px up the axis)", sides_begin_px[0], sides_begin_px[1]);
@@ -571,7 +634,7 @@ MarkingEvidence verifyMarkings(const cv::Mat& grey, int offset_u, int offset_v, 
                                ImageLine* near_line, const ImageLine* far_line, const MarkingOptions& o) {
   MarkingEvidence ev;
   ev.edge_inset_px[0] = ev.edge_inset_px[1] = std::nan("");
-  for (int e = 0; e < 2; ++e) ev.sides_begin_px[e] = ev.sides_begin_sigma_px[e] = std::nan("");
+  for (int e = 0; e < 2; ++e) ev.sides_begin_px[e] = ev.sides_begin_sigma_px[e] = ev.inner_step_px[e] = std::nan("");
   if (grey.empty() || grey.type() != CV_32F || (!near_line && !far_line)) return ev;
   const GreySampler s{grey, cv::Point(offset_u, offset_v)};
   if (!near_line) {
@@ -614,6 +677,8 @@ MarkingEvidence verifyMarkings(const cv::Mat& grey, int offset_u, int offset_v, 
     const bool edges_before[2] = {ev.edge_moved[0], ev.edge_moved[1]};
     ev.edge_scans[0] = ev.edge_scans[1] = ev.edge_found[0] = ev.edge_found[1] = 0;
     ev.sides_from_near[0] = ev.sides_from_near[1] = false;
+    ev.inner_step[0] = ev.inner_step[1] = false;
+    ev.inner_step_px[0] = ev.inner_step_px[1] = std::nan("");
     sideStripes(s, left, right, *near_line, 1.0, tauTop(), o, ev);
     if (ev.edge_moved[0] == edges_before[0] && ev.edge_moved[1] == edges_before[1]) break;
   }

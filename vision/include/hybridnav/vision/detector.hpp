@@ -204,6 +204,14 @@ struct MarkingEvidence {
   /// Each edge's side stripe found on at least 4 of the 5 scan lines next to
   /// the near line (and on the stripe's line): no blast pad or stopway there.
   bool sides_from_near[2] = {false, false};
+  /// A step in the grey level inside each edge, parallel to it, at the same
+  /// fraction of the width on a quarter or more of the scan lines tried: a paved
+  /// shoulder's boundary with the runway (a surface of another shade), which
+  /// puts the edge found on the shoulder's outer edge unless its side stripe
+  /// says otherwise; its median distance inside the edge at the near line
+  /// (px; NaN when not found).
+  bool inner_step[2] = {false, false};
+  double inner_step_px[2] = {0.0, 0.0};
   /// The near line was moved half-way up to where the side stripes begin,
   /// its variance that of the interval (the threshold stripes not found).
   bool near_moved_to_sides = false;
