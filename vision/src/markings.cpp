@@ -81,10 +81,10 @@ struct Frame {
 };
 
 /// Grey levels from a to b, every 0.25 px (or 400 samples: a stripe of 3 %
-/// of the runway's width keeps a dozen).
-std::vector<double> profile(const GreySampler& s, const Vector2d& a, const Vector2d& b) {
+/// of the runway's width keeps a dozen), or `samples` of them.
+std::vector<double> profile(const GreySampler& s, const Vector2d& a, const Vector2d& b, int samples = 0) {
   const double len = (b - a).norm();
-  const int n = std::clamp(static_cast<int>(len / 0.25) + 1, 2, 400);
+  const int n = std::clamp(samples > 0 ? samples : static_cast<int>(len / 0.25) + 1, 2, 400);
   std::vector<double> g(static_cast<std::size_t>(n));
   for (int k = 0; k < n; ++k) g[static_cast<std::size_t>(k)] = s(a + (b - a) * (static_cast<double>(k) / (n - 1)));
   return g;
@@ -137,7 +137,9 @@ std::pair<double, double> innerStep(const GreySampler& s, const Vector2d& pe, co
   if (!(to - from >= 2.0 * half + 1.0)) return {std::nan(""), 0.0};
   const Vector2d a = pe + from * in, b = pe + to * in;
   if (!s.inside(a) || !s.inside(b)) return {std::nan(""), 0.0};
-  const std::vector<double> g = profile(s, a, b);
+  // Sampled every half pixel, 120 samples at most: the step is sought to a
+  // fraction of the window, not to the side stripe's precision.
+  const std::vector<double> g = profile(s, a, b, std::min(120, static_cast<int>((to - from) / 0.5) + 1));
   const double step = (b - a).norm() / static_cast<double>(g.size() - 1);
   const int m = std::max(1, static_cast<int>(std::lround(half / step)));
   double best = 0.0, at = std::nan("");
