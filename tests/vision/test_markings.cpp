@@ -30,6 +30,8 @@ struct Approach {
   double shoulder_m = 0.0;   // paved shoulders each side
   double blast_pad_m = 0.0;  // paved area before the threshold
   bool markings = true;      // side and threshold stripes
+  bool side_stripes = true;  // with markings: the side stripes too
+  bool shoulder_lines = false;  // with markings: stripes on the shoulders' outer edges instead
   cv::Scalar ground{60, 120, 95};  // B, G, R: grass
 };
 
@@ -88,8 +90,15 @@ cv::Mat render(const Approach& a) {
   }
   rect(0.0, a.length_m, -half, half, asphalt);
   if (a.markings) {
-    rect(0.0, a.length_m, -half, -half + 0.9, white);
-    rect(0.0, a.length_m, half - 0.9, half, white);
+    if (a.side_stripes) {
+      rect(0.0, a.length_m, -half, -half + 0.9, white);
+      rect(0.0, a.length_m, half - 0.9, half, white);
+    }
+    if (a.shoulder_lines) {
+      const double outer = half + a.shoulder_m;
+      rect(0.0, a.length_m, -outer, -outer + 0.9, white);
+      rect(0.0, a.length_m, outer - 0.9, outer, white);
+    }
     for (const auto& [l0, l1] : stripeSpans(a.width_m)) rect(6.0, 36.0, l0, l1, white);
     for (double s = 75.0; s + 30.0 <= a.length_m - 75.0; s += 50.0) rect(s, s + 30.0, -0.45, 0.45, white);
   }
@@ -452,5 +461,42 @@ TEST_CASE("channel 2: the vegetation index where it outlines the runway, else th
     REQUIRE(d.find(geometry::RunwayCorner::NearLeft));
     REQUIRE(d.find(geometry::RunwayCorner::NearRight));
     for (const auto& c : d.corners) CHECK((c.uv - truth(a, c.corner)).norm() < 0.5);
+  }
+}
+
+TEST_CASE("markings: threshold stripes farther inside the edges than a runway's say the outline is a shoulder's",
+          "[vision][markings]") {
+  // The outermost stripes' centres 3.9 m inside a 45 m runway's edges
+  // (0.087 of its width); with 7.5 m shoulders in the outline, lines
+  // painted on their outer edges and none on the runway's (the side stripes
+  // seem to confirm the outline), (7.5 + 3.9) / 60 = 0.19.
+  Approach plain;
+  const vision::Detection own = vision::RunwayDetector(params(true)).detect(render(plain));
+  REQUIRE(own.markings);
+  INFO(own.markings->summary());
+  CHECK(own.markings->stripes_extent[0] == Approx(3.9 / 45.0).margin(0.01));
+  CHECK(own.markings->stripes_extent[1] == Approx(1.0 - 3.9 / 45.0).margin(0.01));
+  CHECK_FALSE(own.markings->stripesInsideShoulders());
+  Approach a;
+  a.shoulder_m = 7.5;
+  a.side_stripes = false;
+  a.shoulder_lines = true;
+  const cv::Mat image = render(a);
+  const vision::Detection d = vision::RunwayDetector(params(true)).detect(image);
+  REQUIRE(d.markings);
+  INFO(d.markings->summary());
+  CHECK(d.markings->stripes_extent[0] == Approx(11.4 / 60.0).margin(0.015));
+  CHECK(d.markings->stripesInsideShoulders());
+  CHECK(std::isfinite(d.markings->edge_inset_px[0]));  // "confirmed" by the shoulders' lines
+  // The vegetation index reports the shoulders' corners, their covariance
+  // covering the shoulder.
+  REQUIRE(d.find(geometry::RunwayCorner::NearLeft));
+  REQUIRE(d.find(geometry::RunwayCorner::NearRight));
+  for (const auto& c : d.corners) {
+    if (c.corner != geometry::RunwayCorner::NearLeft && c.corner != geometry::RunwayCorner::NearRight) continue;
+    const Vector2d t = truth(a, c.corner);
+    INFO(geometry::cornerName(c.corner) << " error " << (c.uv - t).norm() << " px, nees " << nees(c, t));
+    CHECK((c.uv - t).norm() > 5.0);
+    CHECK(nees(c, t) < 9.21);
   }
 }

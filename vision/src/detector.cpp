@@ -1657,6 +1657,12 @@ Detection RunwayDetector::detect(const cv::Mat& input, const std::vector<CornerP
   // 0.500 to 0.501).
   if (!vegetation && out.markings && std::abs(out.markings->stripes_centre_fraction - 0.5) > 0.04)
     return finish("runway outline found in the grey level but its threshold stripes off its axis");
+  // And they begin 3 m inside the runway's edges (outermost centres at 0.065
+  // to 0.13 of its width; MarkingEvidence::stripes_extent): farther in, the
+  // outline is a shoulder's (seed 203, 575 m: 0.146 and 0.201, the corners
+  // 24 px off at sigma 0.4 px; the runways found: 0.085 to 0.087).
+  if (!vegetation && out.markings && out.markings->stripesInsideShoulders())
+    return finish("runway outline found in the grey level but its threshold stripes farther inside than a runway's");
   // Shoulders are paved alike on both sides (Annex 14, 3.2): side stripes
   // found at insets differing by more than a twentieth of the width put one
   // edge on other paint.
@@ -1695,11 +1701,17 @@ Detection RunwayDetector::detect(const cv::Mat& input, const std::vector<CornerP
   // the term applies where the grey level shows a shoulder's boundary inside
   // the edge (MarkingEvidence::inner_step) and no side stripe confirms it;
   // an unpainted runway of one shade keeps its fitted covariance.
+  // The threshold stripes too far inside the edges say the same whatever
+  // the side stripes seemed to confirm (seed 203, 575 m: a bright line on
+  // the shoulders' outer edges).
   auto confirmedEdge = [&](int e) {
     const auto& m = out.markings;
-    return m && (m->edge_moved[e] || std::isfinite(m->edge_inset_px[e]));
+    return m && !m->stripesInsideShoulders() && (m->edge_moved[e] || std::isfinite(m->edge_inset_px[e]));
   };
-  auto shoulderPossible = [&](int e) { return !vegetation || (out.markings && out.markings->inner_step[e]); };
+  auto shoulderPossible = [&](int e) {
+    const auto& m = out.markings;
+    return !vegetation || (m && (m->inner_step[e] || m->stripesInsideShoulders()));
+  };
   // And on ground brighter than the pavement, an edge not moved onto its
   // side stripe may be the stripe's inner edge, the stripe as bright as the
   // ground beyond (snow): the runway's edge lies up to a stripe's width

@@ -281,8 +281,9 @@ bool thresholdStripes(const GreySampler& s, const ImageLine& left, const ImageLi
   }
   if (on_fraction.size() < 4) return false;
   ev.stripe_count = static_cast<int>(on_fraction.size());
-  ev.stripes_centre_fraction = 0.5 * (*std::min_element(on_fraction.begin(), on_fraction.end()) +
-                                      *std::max_element(on_fraction.begin(), on_fraction.end()));
+  ev.stripes_extent[0] = *std::min_element(on_fraction.begin(), on_fraction.end());
+  ev.stripes_extent[1] = *std::max_element(on_fraction.begin(), on_fraction.end());
+  ev.stripes_centre_fraction = 0.5 * (ev.stripes_extent[0] + ev.stripes_extent[1]);
   // The threshold at lateral fractions [from, to) of the stripes: their mean
   // brightness above that of the gaps between them crosses half its value
   // at the band's ends (sub-pixel); the cross-ratio of the ends and the
@@ -618,6 +619,12 @@ std::string MarkingEvidence::summary() const {
                 threshold_shift_px, threshold_sigma_px, near_moved && !near_moved_to_sides ? ", near line moved" : "",
                 near_moved_to_sides ? "; side stripes begin above the near line: near line moved half-way" : "");
   std::string out = buf;
+  if (stripes_found) {
+    char more[64];
+    std::snprintf(more, sizeof more, "; threshold stripes over %.3f to %.3f of the width", stripes_extent[0],
+                  stripes_extent[1]);
+    out += more;
+  }
   if (inner_step[0] || inner_step[1]) {
     char more[96];
     std::snprintf(more, sizeof more, "; grey step inside the edges %.2f / %.2f px", inner_step[0] ? inner_step_px[0] : std::nan(""),

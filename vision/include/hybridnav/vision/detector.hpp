@@ -196,6 +196,18 @@ struct MarkingEvidence {
   /// between the edges (0.5 when the edges are the runway's or shoulders
   /// alike; NaN when the stripes were not found).
   double stripes_centre_fraction = std::numeric_limits<double>::quiet_NaN();
+  /// Centres of the outermost threshold stripes, fractions of that width
+  /// (NaN when not found). Annex 14 (5.2.4) paints them from 3 m inside
+  /// each edge: the outermost centre 3.9 m in, 0.065 to 0.13 of a runway 60
+  /// to 30 m wide; an outline that takes in paved shoulders (7.5 m a side of
+  /// 45 m) puts it at 0.19.
+  double stripes_extent[2] = {std::numeric_limits<double>::quiet_NaN(), std::numeric_limits<double>::quiet_NaN()};
+  /// Whether the threshold stripes lie farther inside an edge than a
+  /// runway's own (an outermost centre beyond 0.16 of the width in): the
+  /// edges are a wider surface's, a paved shoulder's.
+  bool stripesInsideShoulders() const {
+    return stripes_found && (stripes_extent[0] > 0.16 || stripes_extent[1] < 0.84);
+  }
   bool near_moved = false;
   /// Where each edge's side stripe begins, px up the axis from the near line,
   /// and its standard deviation (NaN when not measured on both edges).
