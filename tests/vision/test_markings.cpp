@@ -500,3 +500,48 @@ TEST_CASE("markings: threshold stripes farther inside the edges than a runway's 
     CHECK(nees(c, t) < 9.21);
   }
 }
+
+TEST_CASE("canny_median_factor: on textured ground the grey level still finds the marked runway", "[vision][markings]") {
+  // Bare soil with a texture whose gradients pass the noise-level Canny
+  // thresholds nearly everywhere (a seeded random field, smoothed over 1 px,
+  // 6 DN rms): its segments hide the runway's; the thresholds raised to 4
+  // times the median gradient keep the runway's outline and its markings.
+  Approach a;
+  a.range_m = 450.0;
+  a.height_m = 15.0 + a.range_m * std::tan(3.0 * M_PI / 180.0);
+  a.ground = kSoil;
+  cv::Mat image = render(a);
+  cv::Mat texture(image.size(), CV_32F);
+  cv::RNG rng(20261225);
+  rng.fill(texture, cv::RNG::NORMAL, 0.0, 1.0);
+  cv::GaussianBlur(texture, texture, cv::Size(0, 0), 1.0);
+  cv::Scalar mean, sd;
+  cv::meanStdDev(texture, mean, sd);
+  texture *= 6.0 / sd[0];
+  // On the ground only: the runway's pavement (darker than the soil) and
+  // its paint (brighter) stay smooth.
+  cv::Mat grey, ground;
+  cv::cvtColor(image, grey, cv::COLOR_BGR2GRAY);
+  cv::inRange(grey, 95, 200, ground);
+  std::vector<cv::Mat> channels;
+  cv::split(image, channels);
+  for (auto& c : channels) {
+    cv::Mat f;
+    c.convertTo(f, CV_32F);
+    cv::add(f, texture, f, ground);
+    f.convertTo(c, CV_8U);
+  }
+  cv::merge(channels, image);
+  vision::DetectorParams p = anyGround(0);
+  CHECK(vision::RunwayDetector(p).detect(image).corners.empty());
+  p.canny_median_factor = 4;
+  const vision::Detection d = vision::RunwayDetector(p).detect(image);
+  INFO(d.reason << " / " << (d.markings ? d.markings->summary() : "no markings"));
+  REQUIRE(d.corners.size() == 2);
+  for (const auto& c : d.corners) {
+    const Vector2d t = truth(a, c.corner);
+    INFO("corner " << geometry::cornerName(c.corner) << " error " << (c.uv - t).norm() << " px, nees " << nees(c, t));
+    CHECK((c.uv - t).norm() < 0.6);
+    CHECK(nees(c, t) < 13.8);
+  }
+}

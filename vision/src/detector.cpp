@@ -1095,6 +1095,11 @@ const std::vector<ParameterInfo>& parameterTable() {
        "the smoothing of the contrast image (blur_sigma_px and refine_blur_sigma_px) is raised to at least this "
        "times the sensor noise measured in the frame's grey level (sigma in 8-bit DN, Immerkaer's estimator); "
        "0: the parameters as set"},
+      {"canny_median_factor", &P::canny_median_factor, 0, 50, false,
+       "the Canny thresholds (canny_low, canny_high, in their ratio) are raised so that the high one is at least "
+       "this times the median gradient magnitude of the smoothed contrast image: textured ground, whose "
+       "gradients everywhere pass the thresholds set for sensor noise, gives fewer, stronger edges (the "
+       "probabilistic Hough transform's time grows with their number); 0: the thresholds as set"},
   };
   return table;
 }
@@ -1251,6 +1256,29 @@ double vegetationSplit(const cv::Mat& image8) {
   cv::Mat ignored;
   return cv::threshold(veg, ignored, 0, 255, cv::THRESH_BINARY | cv::THRESH_OTSU);
 }
+
+namespace {
+
+/// Median of the L2 magnitude of the 3x3 Sobel gradient of an 8-bit image
+/// (Canny's own, same units), from a histogram in steps of 0.5.
+double medianGradient(const cv::Mat& image8) {
+  cv::Mat dx, dy, magnitude;
+  cv::Sobel(image8, dx, CV_32F, 1, 0, 3);
+  cv::Sobel(image8, dy, CV_32F, 0, 1, 3);
+  cv::magnitude(dx, dy, magnitude);
+  std::vector<long> histogram(4096, 0);
+  for (int y = 0; y < magnitude.rows; ++y) {
+    const float* row = magnitude.ptr<float>(y);
+    for (int x = 0; x < magnitude.cols; ++x) ++histogram[std::min<std::size_t>(4095, static_cast<std::size_t>(2.0f * row[x]))];
+  }
+  const long half = static_cast<long>(magnitude.total() / 2);
+  long sum = 0;
+  for (std::size_t k = 0; k < histogram.size(); ++k)
+    if ((sum += histogram[k]) > half) return 0.5 * static_cast<double>(k) + 0.25;
+  return 0.5 * 4095.0;
+}
+
+}  // namespace
 
 /// Standard deviation (8-bit DN) of the frame's sensor noise in its grey
 /// level, by Immerkaer's estimator (J. Immerkaer, "Fast noise variance
@@ -1448,7 +1476,19 @@ Detection RunwayDetector::detect(const cv::Mat& input, const std::vector<CornerP
     }
   } else {
     cv::Mat edges;
-    cv::Canny(c8, edges, p.canny_low, p.canny_high, 3, true);
+    double low = p.canny_low, high = p.canny_high;
+    if (p.canny_median_factor > 0.0) {
+      // The median of the L2 Sobel magnitude Canny thresholds; a runway's
+      // edge (15 DN or more over a pixel or two: 60 and up) stands above
+      // ground whose texture makes it 15 (seed 118, dry ground, JPEG q84:
+      // 377 000 edge pixels of 1.3 million at the thresholds 10 and 30).
+      const double median = medianGradient(c8);
+      if (p.canny_median_factor * median > high) {
+        low *= p.canny_median_factor * median / high;
+        high = p.canny_median_factor * median;
+      }
+    }
+    cv::Canny(c8, edges, low, high, 3, true);
     cv::HoughLinesP(edges, lines, 1.0, kPi / 360.0, static_cast<int>(p.hough_threshold), p.hough_min_length_px,
                     p.hough_max_gap_px);
   }

@@ -110,6 +110,7 @@ struct DetectorParams {
   double min_vegetation_split = 35;     ///< channel 2: the vegetation index is read when its Otsu split is at least this
   double grey_line_model_sigma_px = 0.25; ///< grey level: line_model_sigma_px at least this (the markings' placement of the lines)
   double noise_blur_per_dn = 0;         ///< smoothing raised to at least this times the frame's measured noise sigma (8-bit DN; 0: off)
+  double canny_median_factor = 0;       ///< Canny's thresholds raised so that the high one is at least this times the median gradient (0: off)
 };
 
 struct ParameterInfo {
