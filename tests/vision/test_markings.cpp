@@ -545,3 +545,39 @@ TEST_CASE("canny_median_factor: on textured ground the grey level still finds th
     CHECK(nees(c, t) < 13.8);
   }
 }
+
+TEST_CASE("markings: an edge moved onto paint clipped by over-exposure carries the clip's bias", "[vision][markings]") {
+  // Shoulders move the edges onto the side stripes; the frame blurred over
+  // 1 px, then exposed 1.6 times brighter and clipped at 255 (the paint at
+  // about 370 before the clip): the stripes read wider, their outer
+  // boundaries outwards.
+  Approach a;
+  a.shoulder_m = 7.5;
+  a.range_m = 300.0;
+  a.height_m = 15.0 + a.range_m * std::tan(3.0 * M_PI / 180.0);
+  cv::Mat blurred;
+  cv::GaussianBlur(render(a), blurred, cv::Size(0, 0), 1.0);
+  for (const double exposure : {1.0, 1.6}) {
+    cv::Mat image;
+    blurred.convertTo(image, CV_8U, exposure);  // saturating
+    const vision::Detection d = vision::RunwayDetector(params(true)).detect(image);
+    INFO("exposure " << exposure << ": " << d.reason << " / " << (d.markings ? d.markings->summary() : "no markings"));
+    REQUIRE(d.markings);
+    CHECK(d.markings->edge_moved[0]);
+    CHECK(d.markings->edge_moved[1]);
+    if (exposure == 1.0) {
+      CHECK(d.markings->edge_clip_bias_px[0] == 0.0);
+      CHECK(d.markings->edge_clip_bias_px[1] == 0.0);
+      continue;
+    }
+    CHECK(d.markings->edge_clip_bias_px[0] > 0.3);
+    CHECK(d.markings->edge_clip_bias_px[1] > 0.3);
+    for (const geometry::RunwayCorner c : {geometry::RunwayCorner::NearLeft, geometry::RunwayCorner::NearRight}) {
+      const auto* found = d.find(c);
+      REQUIRE(found);
+      const Vector2d t = truth(a, c);
+      INFO(geometry::cornerName(c) << " error " << (found->uv - t).transpose() << ", nees " << nees(*found, t));
+      CHECK(nees(*found, t) < 13.8);
+    }
+  }
+}

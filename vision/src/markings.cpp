@@ -97,11 +97,19 @@ double stripeSearchOutside(double width, const MarkingOptions& o) {
   return o.move_outward ? std::max(2.0, width / 50.0 + 1.5) : 2.0;
 }
 
+/// Grey level (8-bit) from which a marking's profile is taken as clipped by
+/// the sensor's saturation.
+constexpr double kClippedDn = 254.0;
+
 /// The side stripe of one edge on one scan line: the outer boundary of the
 /// first bright ridge inward from the hypothesised edge point `pe` (inward
-/// unit direction `in`), as a distance inward (px); NaN when none.
+/// unit direction `in`), as a distance inward (px); NaN when none. Where the
+/// ridge's top is clipped (white paint over-exposed), `*clipped_rise_px`
+/// receives the length of its rise from the foot to the clip level (NaN
+/// otherwise).
 double sideStripeInset(const GreySampler& s, const Vector2d& pe, const Vector2d& in, double width, double pavement,
-                       const MarkingOptions& o) {
+                       const MarkingOptions& o, double* clipped_rise_px) {
+  *clipped_rise_px = std::nan("");
   const double outside = stripeSearchOutside(width, o);
   const Vector2d a = pe - outside * in, b = pe + (o.max_shoulder * width + 1.0) * in;
   if (!s.inside(a) || !s.inside(b)) return std::nan("");
@@ -119,6 +127,14 @@ double sideStripeInset(const GreySampler& s, const Vector2d& pe, const Vector2d&
       while (peak + 1 < static_cast<int>(g.size()) && g[peak + 1] >= g[peak]) ++peak;
       const double at = steepestRise(g, low_at, peak);
       if (at < 0.0) return std::nan("");
+      if (g[peak] >= kClippedDn) {
+        // From the ramp's foot (a tenth of the way up) to the clip.
+        int top = low_at;
+        while (top < peak && g[top] < kClippedDn) ++top;
+        int foot = top;
+        while (foot > low_at && g[foot - 1] > low + 0.1 * (kClippedDn - low)) --foot;
+        *clipped_rise_px = (top - foot) * step;
+      }
       return at * step - outside;
     }
   }
@@ -452,7 +468,7 @@ void sideStripes(const GreySampler& s, ImageLine& left, ImageLine& right, const 
     taus = std::move(kept);
   }
   std::vector<Vector2d> pts[2];
-  std::vector<double> inset_fraction[2];
+  std::vector<double> inset_fraction[2], clipped_rise[2];
   // Per edge, the inner steps strong enough (half a marking's contrast):
   // their distance in as a fraction of the width, and their sign.
   std::vector<double> step_fraction[2], step_sign[2];
@@ -486,12 +502,14 @@ void sideStripes(const GreySampler& s, ImageLine& left, ImageLine& right, const 
         step_fraction[e].push_back(step_at / w_n);
         step_sign[e].push_back(step_dn > 0.0 ? 1.0 : -1.0);
       }
-      const double inset = sideStripeInset(s, pe, in, w_n, pavement, o);
+      double rise = 0.0;
+      const double inset = sideStripeInset(s, pe, in, w_n, pavement, o, &rise);
       tried[e].emplace_back(tau, std::isfinite(inset) ? static_cast<int>(pts[e].size()) : -1);
       if (!std::isfinite(inset)) continue;
       ++ev.edge_found[e];
       pts[e].push_back(pe + inset * in);
       inset_fraction[e].push_back(inset / w_n);
+      clipped_rise[e].push_back(rise);
     }
   }
   for (int e = 0; e < 2; ++e) {
@@ -529,8 +547,12 @@ void sideStripes(const GreySampler& s, ImageLine& left, ImageLine& right, const 
     for (double x : inset_fraction[e]) deviation.push_back(std::abs(x - median));
     const double limit = std::max(3.0 * 1.4826 * percentile(deviation, 0.5), 0.01);
     std::vector<Vector2d> kept;
+    std::vector<double> kept_rise;
     for (std::size_t i = 0; i < pts[e].size(); ++i)
-      if (deviation[i] <= limit) kept.push_back(pts[e][i]);
+      if (deviation[i] <= limit) {
+        kept.push_back(pts[e][i]);
+        if (std::isfinite(clipped_rise[e][i])) kept_rise.push_back(clipped_rise[e][i]);
+      }
     if (static_cast<int>(kept.size()) < std::max(6, ev.edge_scans[e] / 4)) continue;
     for (auto& [tau, index] : tried[e])
       if (index >= 0 && !(deviation[static_cast<std::size_t>(index)] <= limit)) index = -2;
@@ -559,6 +581,13 @@ void sideStripes(const GreySampler& s, ImageLine& left, ImageLine& right, const 
     if (moves_in || moves_out) {
       ImageLine moved = *fitted;
       if (moved.direction.dot(edge.direction) < 0.0) moved.direction = -moved.direction;
+      // Over-exposed paint clipped at the sensor's top: the blurred stripe
+      // reads wider than it is, its outer boundary (the steepest rise of
+      // the clipped profile) moved outwards by up to about half its rise
+      // from the foot to the clip level (seed 206 of the randomized worlds,
+      // +0.73 EV, 228 m: 1.0 to 1.2 px outward, a rise of 2 to 3 px): the
+      // bound, where most of the stripe's points are clipped.
+      ev.edge_clip_bias_px[e] = 2 * kept_rise.size() >= kept.size() ? 0.5 * percentile(kept_rise, 0.5) : 0.0;
       edge = moved;
       ev.edge_moved[e] = true;
     }
@@ -623,6 +652,12 @@ std::string MarkingEvidence::summary() const {
     char more[64];
     std::snprintf(more, sizeof more, "; threshold stripes over %.3f to %.3f of the width", stripes_extent[0],
                   stripes_extent[1]);
+    out += more;
+  }
+  if (edge_clip_bias_px[0] > 0.0 || edge_clip_bias_px[1] > 0.0) {
+    char more[96];
+    std::snprintf(more, sizeof more, "; side stripes clipped by saturation (outward bias up to %.2f / %.2f px)",
+                  edge_clip_bias_px[0], edge_clip_bias_px[1]);
     out += more;
   }
   if (inner_step[0] || inner_step[1]) {

@@ -184,6 +184,9 @@ struct MarkingEvidence {
   /// edge, at the near line (px; NaN when not measured).
   double edge_inset_px[2] = {0.0, 0.0};
   bool edge_moved[2] = {false, false};
+  /// A moved edge's side stripe mostly clipped by the sensor's saturation:
+  /// the bound (px) of the outward bias of its outer boundary (0: not clipped).
+  double edge_clip_bias_px[2] = {0.0, 0.0};
   /// Threshold stripes.
   bool stripes_searched = false;  ///< the near end was wide enough for them to be resolved
   bool stripes_found = false;
