@@ -30,6 +30,21 @@ double percentile(std::vector<double> x, double q) {
   return x[static_cast<std::size_t>(k)];
 }
 
+/// The median of x, each value's distance from it, and the limit of three
+/// robust standard deviations (1.4826 times the median distance; 0.01 at
+/// least, for fractions of a width) beyond which a value is an outlier.
+struct RobustSpread {
+  double median = 0.0, limit = 0.0;
+  std::vector<double> deviation;
+};
+RobustSpread robustSpread(const std::vector<double>& x) {
+  RobustSpread r;
+  r.median = percentile(x, 0.5);
+  for (double v : x) r.deviation.push_back(std::abs(v - r.median));
+  r.limit = std::max(3.0 * 1.4826 * percentile(r.deviation, 0.5), 0.01);
+  return r;
+}
+
 /// Sub-sample position of the largest rise of g over [lo, hi] (indices),
 /// parabolic interpolation of the central differences; -1 when flat.
 double steepestRise(const std::vector<double>& g, int lo, int hi) {
@@ -523,14 +538,12 @@ void sideStripes(const GreySampler& s, ImageLine& left, ImageLine& right, const 
     std::vector<double> same;
     for (std::size_t i = 0; i < step_fraction[e].size(); ++i)
       if (step_sign[e][i] == sign) same.push_back(step_fraction[e][i]);
-    const double median = percentile(same, 0.5);
-    std::vector<double> deviation;
-    for (double x : same) deviation.push_back(std::abs(x - median));
-    const double limit = std::max(3.0 * 1.4826 * percentile(deviation, 0.5), 0.01);
-    const auto consistent = std::count_if(deviation.begin(), deviation.end(), [&](double d) { return d <= limit; });
+    const RobustSpread spread = robustSpread(same);
+    const auto consistent = std::count_if(spread.deviation.begin(), spread.deviation.end(),
+                                          [&](double d) { return d <= spread.limit; });
     if (consistent < needed) continue;
     ev.inner_step[e] = true;
-    ev.inner_step_px[e] = median * f.width * std::abs(inward[e].dot(f.across));
+    ev.inner_step_px[e] = spread.median * f.width * std::abs(inward[e].dot(f.across));
   }
   std::optional<StripesStart> start[2];
   for (int e = 0; e < 2; ++e) {
@@ -542,10 +555,9 @@ void sideStripes(const GreySampler& s, ImageLine& left, ImageLine& right, const 
     // line (both lines run to the vanishing point): points far from the
     // median fraction are other paint (a blast pad's chevrons, a taxiway's
     // lines) and do not enter the fit.
-    const double median = percentile(inset_fraction[e], 0.5);
-    std::vector<double> deviation;
-    for (double x : inset_fraction[e]) deviation.push_back(std::abs(x - median));
-    const double limit = std::max(3.0 * 1.4826 * percentile(deviation, 0.5), 0.01);
+    const RobustSpread spread = robustSpread(inset_fraction[e]);
+    const double median = spread.median, limit = spread.limit;
+    const std::vector<double>& deviation = spread.deviation;
     std::vector<Vector2d> kept;
     std::vector<double> kept_rise;
     for (std::size_t i = 0; i < pts[e].size(); ++i)
