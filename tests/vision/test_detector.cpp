@@ -28,10 +28,11 @@ ImageLine exactLine(const Vector2d& c, double angle_rad, double var_offset, doub
   return l;
 }
 
-/// A runway trapezoid on grass, anti-aliased by drawing at 8x and averaging
-/// down (area coverage), BGR: grass green, asphalt grey.
-cv::Mat syntheticRunway(const std::array<Vector2d, 4>& corners /* NL, NR, FL, FR */, int width = 640,
-                        int height = 512) {
+using Quad = std::array<Vector2d, 4>;  // NL, NR, FL, FR
+
+/// Quadrilaterals on grass, each in its colour over the ones before,
+/// anti-aliased by drawing at 8x and averaging down (area coverage), BGR.
+cv::Mat syntheticQuads(const std::vector<std::pair<Quad, cv::Scalar>>& quads, int width = 640, int height = 512) {
   constexpr int kScale = 8;
   cv::Mat big(height * kScale, width * kScale, CV_8UC3, cv::Scalar(60, 120, 95));  // B, G, R: grass
   // Pixel-centre convention: pixel (i, j) of the small image covers
@@ -41,11 +42,18 @@ cv::Mat syntheticRunway(const std::array<Vector2d, 4>& corners /* NL, NR, FL, FR
     return cv::Point(static_cast<int>(std::lround((p.x() + 0.5) * kScale * 16.0)),
                      static_cast<int>(std::lround((p.y() + 0.5) * kScale * 16.0)));
   };
-  const std::vector<cv::Point> poly = {big_pt(corners[0]), big_pt(corners[2]), big_pt(corners[3]), big_pt(corners[1])};
-  cv::fillConvexPoly(big, poly, cv::Scalar(90, 88, 88), cv::LINE_8, 4);  // 4 fractional bits
+  for (const auto& [c, colour] : quads) {
+    const std::vector<cv::Point> poly = {big_pt(c[0]), big_pt(c[2]), big_pt(c[3]), big_pt(c[1])};
+    cv::fillConvexPoly(big, poly, colour, cv::LINE_8, 4);  // 4 fractional bits
+  }
   cv::Mat small;
   cv::resize(big, small, cv::Size(width, height), 0.0, 0.0, cv::INTER_AREA);
   return small;
+}
+
+/// A runway trapezoid of asphalt grey on grass.
+cv::Mat syntheticRunway(const Quad& corners, int width = 640, int height = 512) {
+  return syntheticQuads({{corners, cv::Scalar(90, 88, 88)}}, width, height);
 }
 
 /// The far end seen from the runway: the runway from below the image up to its
@@ -774,16 +782,6 @@ TEST_CASE("paved shoulders the side stripes do not confirm enter the corners' co
   // A runway with shoulders a sixth of its width a side (Annex 14: 7.5 m on
   // a 45 m runway), as grey as it to the vegetation index, no paint: its
   // outline is the shoulders' outer edge, 20 px off at the near end.
-  constexpr int kScale = 8, kWidth = 640, kHeight = 512;
-  cv::Mat big(kHeight * kScale, kWidth * kScale, CV_8UC3, cv::Scalar(60, 120, 95));
-  auto quad = [&](const std::array<Vector2d, 4>& c /* NL, NR, FL, FR */, const cv::Scalar& colour) {
-    auto pt = [&](const Vector2d& p) {
-      return cv::Point(static_cast<int>(std::lround((p.x() + 0.5) * kScale * 16.0)),
-                       static_cast<int>(std::lround((p.y() + 0.5) * kScale * 16.0)));
-    };
-    const std::vector<cv::Point> poly = {pt(c[0]), pt(c[2]), pt(c[3]), pt(c[1])};
-    cv::fillConvexPoly(big, poly, colour, cv::LINE_8, 4);
-  };
   const std::array<Vector2d, 4> runway = {Vector2d(260.3, 420.6), Vector2d(380.1, 420.6), Vector2d(305.3, 250.4),
                                           Vector2d(335.1, 250.4)};
   std::array<Vector2d, 4> shoulders = runway;
@@ -792,10 +790,7 @@ TEST_CASE("paved shoulders the side stripes do not confirm enter the corners' co
     shoulders[2 * end] = l - out;
     shoulders[2 * end + 1] = r + out;
   }
-  quad(shoulders, cv::Scalar(112, 110, 110));
-  quad(runway, cv::Scalar(90, 88, 88));
-  cv::Mat image;
-  cv::resize(big, image, cv::Size(kWidth, kHeight), 0.0, 0.0, cv::INTER_AREA);
+  const cv::Mat image = syntheticQuads({{shoulders, cv::Scalar(112, 110, 110)}, {runway, cv::Scalar(90, 88, 88)}});
   const vision::Detection d = vision::RunwayDetector().detect(image);
   REQUIRE(d.markings);
   CHECK(d.markings->unmarked());
