@@ -1259,19 +1259,21 @@ double vegetationSplit(const cv::Mat& image8) {
 
 namespace {
 
-/// Median of the L2 magnitude of a 3x3 Sobel gradient (CV_16S, as Canny
-/// computes it), from a histogram in steps of 0.5.
-double medianGradient(const cv::Mat& dx, const cv::Mat& dy) {
+/// Median of the L2 magnitude of the 3x3 Sobel gradient of an 8-bit image
+/// (Canny's own, same units), from a histogram in steps of 0.5. Computed
+/// apart from Canny's: handing cv::Canny these derivatives (its dx, dy
+/// overload) made the grey level's frames 20 to 40 % slower at 1920x1080.
+double medianGradient(const cv::Mat& image8) {
+  cv::Mat dx, dy, magnitude;
+  cv::Sobel(image8, dx, CV_32F, 1, 0, 3);
+  cv::Sobel(image8, dy, CV_32F, 0, 1, 3);
+  cv::magnitude(dx, dy, magnitude);
   std::vector<long> histogram(4096, 0);
-  for (int y = 0; y < dx.rows; ++y) {
-    const short* gx = dx.ptr<short>(y);
-    const short* gy = dy.ptr<short>(y);
-    for (int x = 0; x < dx.cols; ++x) {
-      const double m = std::hypot(static_cast<double>(gx[x]), static_cast<double>(gy[x]));
-      ++histogram[std::min<std::size_t>(4095, static_cast<std::size_t>(2.0 * m))];
-    }
+  for (int y = 0; y < magnitude.rows; ++y) {
+    const float* row = magnitude.ptr<float>(y);
+    for (int x = 0; x < magnitude.cols; ++x) ++histogram[std::min<std::size_t>(4095, static_cast<std::size_t>(2.0f * row[x]))];
   }
-  const long half = static_cast<long>(dx.total() / 2);
+  const long half = static_cast<long>(magnitude.total() / 2);
   long sum = 0;
   for (std::size_t k = 0; k < histogram.size(); ++k)
     if ((sum += histogram[k]) > half) return 0.5 * static_cast<double>(k) + 0.25;
@@ -1476,25 +1478,19 @@ Detection RunwayDetector::detect(const cv::Mat& input, const std::vector<CornerP
     }
   } else {
     cv::Mat edges;
+    double low = p.canny_low, high = p.canny_high;
     if (p.canny_median_factor > 0.0) {
       // The median of the L2 Sobel magnitude Canny thresholds; a runway's
       // edge (15 DN or more over a pixel or two: 60 and up) stands above
       // ground whose texture makes it 15 (seed 118, dry ground, JPEG q84:
       // 377 000 edge pixels of 1.3 million at the thresholds 10 and 30).
-      // The derivatives Canny would compute (3x3, replicated border), once.
-      cv::Mat dx, dy;
-      cv::Sobel(c8, dx, CV_16S, 1, 0, 3, 1, 0, cv::BORDER_REPLICATE);
-      cv::Sobel(c8, dy, CV_16S, 0, 1, 3, 1, 0, cv::BORDER_REPLICATE);
-      const double median = medianGradient(dx, dy);
-      double low = p.canny_low, high = p.canny_high;
+      const double median = medianGradient(c8);
       if (p.canny_median_factor * median > high) {
         low *= p.canny_median_factor * median / high;
         high = p.canny_median_factor * median;
       }
-      cv::Canny(dx, dy, edges, low, high, true);
-    } else {
-      cv::Canny(c8, edges, p.canny_low, p.canny_high, 3, true);
     }
+    cv::Canny(c8, edges, low, high, 3, true);
     cv::HoughLinesP(edges, lines, 1.0, kPi / 360.0, static_cast<int>(p.hough_threshold), p.hough_min_length_px,
                     p.hough_max_gap_px);
   }
