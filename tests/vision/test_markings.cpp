@@ -410,9 +410,13 @@ TEST_CASE("grey level on bare ground: confirmed by the markings, the near corner
       const Vector2d t = truth(a, c.corner);
       INFO("corner " << geometry::cornerName(c.corner) << " error " << (c.uv - t).norm() << " px, nees " << nees(c, t));
       // Within half a pixel, covered by the covariance (without the model
-      // error grey_line_model_sigma_px NEES was 16 to 42 here).
+      // error grey_line_model_sigma_px NEES was 16 to 42 here), and not
+      // swollen by it: an edge moved onto its side stripe has the stripe
+      // points' extent as its span (without it the model error grew with
+      // the squared distance from their centroid: sigma_u 9 to 18 px).
       CHECK((c.uv - t).norm() < 0.5);
       CHECK(nees(c, t) < 13.8);  // chi-square 2 dof, 99.9 %
+      CHECK(c.cov_px2(0, 0) < 1.0);
     }
   }
 }

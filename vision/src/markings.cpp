@@ -199,6 +199,14 @@ std::optional<ImageLine> robustLine(std::vector<Vector2d> pts) {
     pts = std::move(keep);
     line = fitLine(pts, std::vector<double>(pts.size(), 1.0), 0.05);
   }
+  // The inliers' extent along the line, which the line model error grows
+  // away from (ImageLine::modelVariance).
+  double t_min = 0.0, t_max = 0.0;
+  for (const auto& p : pts) {
+    t_min = std::min(t_min, line.direction.dot(p - line.centroid));
+    t_max = std::max(t_max, line.direction.dot(p - line.centroid));
+  }
+  line.span_px = t_max - t_min;
   return line;
 }
 
