@@ -32,7 +32,10 @@ struct Approach {
   bool markings = true;      // side and threshold stripes
   bool side_stripes = true;  // with markings: the side stripes too
   bool shoulder_lines = false;  // with markings: stripes on the shoulders' outer edges instead
+  bool threshold_stripes = true;  // with markings: the threshold stripes too
+  bool touchdown_pairs = false;   // with markings: a touchdown zone's pair of bars, 150 m in (Annex 14, 5.2.6)
   cv::Scalar ground{60, 120, 95};  // B, G, R: grass
+  cv::Scalar shoulder_colour{135, 138, 140};  // shoulders and blast pad: concrete
 };
 
 constexpr int kWidth = 800, kHeight = 600;
@@ -79,7 +82,7 @@ cv::Mat render(const Approach& a) {
     cv::fillConvexPoly(big, quad, colour, cv::LINE_8, 4);
   };
   const double half = 0.5 * a.width_m;
-  const cv::Scalar concrete(135, 138, 140), asphalt(74, 74, 78), white(228, 232, 232);
+  const cv::Scalar concrete = a.shoulder_colour, asphalt(74, 74, 78), white(228, 232, 232);
   if (a.shoulder_m > 0.0) {
     rect(-a.blast_pad_m, a.length_m + a.blast_pad_m, -half - a.shoulder_m, -half, concrete);
     rect(-a.blast_pad_m, a.length_m + a.blast_pad_m, half, half + a.shoulder_m, concrete);
@@ -99,7 +102,10 @@ cv::Mat render(const Approach& a) {
       rect(0.0, a.length_m, -outer, -outer + 0.9, white);
       rect(0.0, a.length_m, outer - 0.9, outer, white);
     }
-    for (const auto& [l0, l1] : stripeSpans(a.width_m)) rect(6.0, 36.0, l0, l1, white);
+    if (a.threshold_stripes)
+      for (const auto& [l0, l1] : stripeSpans(a.width_m)) rect(6.0, 36.0, l0, l1, white);
+    if (a.touchdown_pairs)
+      for (const double side : {-1.0, 1.0}) rect(150.0, 172.5, side * 9.0, side * 15.0, white);
     for (double s = 75.0; s + 30.0 <= a.length_m - 75.0; s += 50.0) rect(s, s + 30.0, -0.45, 0.45, white);
   }
   cv::Mat small;
@@ -584,4 +590,69 @@ TEST_CASE("markings: an edge moved onto paint clipped by over-exposure carries t
       CHECK(nees(*found, t) < 13.8);
     }
   }
+}
+
+/// An approach from `range_m` on a 3 deg path, over `ground`, to a runway with
+/// 7.5 m shoulders and a 60 m blast pad of a surface slightly lighter than its
+/// own (seed 116 of the randomized worlds: 63 against the runway's 59 DN).
+Approach distantApproach(double range_m, const cv::Scalar& ground) {
+  Approach a;
+  a.range_m = range_m;
+  a.height_m = 15.0 + range_m * std::tan(3.0 * M_PI / 180.0);
+  a.ground = ground;
+  a.shoulder_m = 7.5;
+  a.blast_pad_m = 60.0;
+  a.shoulder_colour = cv::Scalar(84, 84, 88);
+  return a;
+}
+
+TEST_CASE("markings averaged along the runway: sub-pixel stripes confirm and place a distant runway",
+          "[vision][markings]") {
+  // From 1.8 and 2.5 km the runway is 25 and 18 px wide, its side stripes
+  // half a pixel and the threshold stripes' band a pixel or so deep: no scan
+  // line resolves them, their averages do. The shoulders and the blast pad
+  // put the outline off the runway.
+  const cv::Scalar snow(205, 200, 198);
+  for (const auto& [ground, range] : {std::pair{kWet, 1800.0}, std::pair{kWet, 2500.0}, std::pair{snow, 1800.0}}) {
+    const Approach a = distantApproach(range, ground);
+    const vision::Detection d = vision::RunwayDetector(anyGround(0)).detect(render(a));
+    INFO("ground " << ground << ", range " << range << ": " << d.reason << " / "
+                   << (d.markings ? d.markings->summary() : "no markings"));
+    REQUIRE(d.markings);
+    CHECK(d.markings->averaged);
+    CHECK_FALSE(d.markings->stripes_found);
+    REQUIRE(d.corners.size() == 2);
+    for (const auto& c : d.corners) {
+      const Vector2d t = truth(a, c.corner);
+      INFO("corner " << geometry::cornerName(c.corner) << " error " << (c.uv - t).transpose() << " px, nees "
+                     << nees(c, t) << ", covariance " << c.cov_px2);
+      CHECK((c.uv - t).norm() < 1.0);
+      CHECK(nees(c, t) < 13.8);  // chi-square 2 dof, 99.9 %
+    }
+  }
+}
+
+TEST_CASE("markings averaged along the runway: without threshold stripes, what is reported stays honest",
+          "[vision][markings]") {
+  // No threshold stripes (the side stripes alone, or with a touchdown
+  // zone's bars 150 m in): a touchdown zone's bars are not the band (they
+  // leave the middle of the width dark; the lighter blast pad may pass for
+  // it), and what is reported is covered by its covariance.
+  for (const double range : {1800.0, 2500.0})
+    for (int paint = 0; paint < 2; ++paint) {
+      Approach a = distantApproach(range, kWet);
+      a.threshold_stripes = false;
+      a.touchdown_pairs = paint == 1;
+      const vision::Detection d = vision::RunwayDetector(anyGround(0)).detect(render(a));
+      INFO("range " << range << ", paint " << paint << ": " << d.reason << " / "
+                    << (d.markings ? d.markings->summary() : "no markings"));
+      for (const auto& c : d.corners) {
+        const Vector2d t = truth(a, c.corner);
+        INFO("corner " << geometry::cornerName(c.corner) << " error " << (c.uv - t).transpose() << " px, nees "
+                       << nees(c, t) << ", covariance " << c.cov_px2);
+        CHECK(nees(c, t) < 13.8);
+      }
+      // A lighter blast pad may pass for the band, the bars not.
+      if (d.markings && d.markings->averaged) CHECK(d.markings->threshold_shift_px < 0.5 * (truth(a, geometry::RunwayCorner::NearLeft) - project(a, 150.0, -0.5 * a.width_m)).norm());
+    }
 }

@@ -655,6 +655,235 @@ bool moveToSideStripesStart(const ImageLine& left, const ImageLine& right, Image
   return true;
 }
 
+
+/// The first ridge of g met going up from index `from` to `to`: a local
+/// maximum that clears the lowest sample within `reach` before it by
+/// `before_contrast` and after it by `after_contrast`; its sub-sample index
+/// (parabolic), the two minima, and the half-level crossings either side
+/// (indices, interpolated). at < 0: none.
+struct Ridge {
+  double at = -1.0, before_min = 0.0, after_min = 0.0, lo = 0.0, hi = 0.0;
+};
+Ridge firstRidge(const std::vector<double>& g, int from, int to, int reach, double before_contrast,
+                 double after_contrast) {
+  Ridge r;
+  const int n = static_cast<int>(g.size());
+  for (int k = std::max(from, 1); k <= std::min(to, n - 2); ++k) {
+    if (!(g[k] >= g[k - 1] && g[k] > g[k + 1])) continue;
+    const double before = *std::min_element(g.begin() + std::max(0, k - reach), g.begin() + k + 1);
+    const double after = *std::min_element(g.begin() + k, g.begin() + std::min(n, k + reach + 1));
+    if (g[k] - before < before_contrast || g[k] - after < after_contrast) continue;
+    const double den = g[k - 1] - 2.0 * g[k] + g[k + 1];
+    r.at = k + (den < 0.0 ? std::clamp(0.5 * (g[k - 1] - g[k + 1]) / den, -0.5, 0.5) : 0.0);
+    r.before_min = before;
+    r.after_min = after;
+    auto crossing = [&](double level, int dir) {
+      for (int i = k; i + dir >= 0 && i + dir < n; i += dir)
+        if (g[i + dir] < level) return i + dir * (g[i] - level) / std::max(1e-9, g[i] - g[i + dir]);
+      return std::nan("");
+    };
+    r.lo = crossing(0.5 * (g[k] + before), -1);
+    r.hi = crossing(0.5 * (g[k] + after), 1);
+    return r;
+  }
+  return r;
+}
+
+/// Markings too fine for one scan line, averaged along the runway (step 4 of
+/// markings.hpp). From a few kilometres out the side stripes (0.9 m) are a
+/// fraction of a pixel wide and the threshold stripes' band (30 m along the
+/// axis) a pixel or two deep: blurred, neither clears the contrast on a scan
+/// line. Each lies at one place in the runway's projective frame, though: a
+/// side stripe at one fraction of the width on every scan line (it and the
+/// edges run to one vanishing point), the band at one distance up the axis
+/// across the whole width. Averaged there, the noise and texture fall with
+/// the number of samples and the marking stands out (seed 116 of the
+/// randomized worlds, 2.3 km, a runway 30 px wide: the side stripes 10 to 14
+/// DN above the pavement either side, the band 12 DN).
+///
+/// Side stripes: the mean grey level against the fraction of the width, over
+/// the scan lines from the near line to where the runway is 8 px wide, per
+/// edge; its first ridge inward within max_shoulder of the width, found in
+/// the near and the far half of the scan lines alike (a stripe along the
+/// runway, not a patch), at insets alike on both edges within a tenth of the
+/// width (shoulders are paved alike, Annex 14, 3.2). The runway's edge: the
+/// stripe's outer boundary, or where the ridge is wider than a stripe
+/// blurred (a lighter strip's inner side, perhaps), anywhere over its
+/// half-level extent.
+/// Threshold band: the mean grey level over the middle 60 % of the width
+/// against the distance up the axis; its first ridge above the near line,
+/// brighter than the pavement beyond it over both outer quarters and the
+/// middle fifth of the width. The band's ends (6 m and 36 m past the
+/// threshold) are not resolved, and a lighter blast pad is a ridge too: the
+/// threshold is taken anywhere over the ridge's half-level extent and a
+/// fifth of it below, the middle with a uniform spread.
+/// Both found: the runway is confirmed (MarkingEvidence::averaged), the edges
+/// moved onto the stripes and the near line onto the threshold, with the
+/// spreads above as their variances.
+bool averagedMarkings(const GreySampler& s, ImageLine& left, ImageLine& right, ImageLine& near_line, double tau_top,
+                      const MarkingOptions& o, MarkingEvidence& ev) {
+  const Frame f(left, right, near_line);
+  if (!f.valid || f.width < 8.0) return false;
+  const double contrast = 0.25 * o.contrast_dn;
+  Vector2d nl = Vector2d::Zero(), nr = Vector2d::Zero();
+  if (!f.scan(left, right, 0.0, &nl, &nr)) return false;
+  // Scan lines every px from 1 px above the near line, at most 60.
+  std::vector<double> taus;
+  for (double tau = 1.0; tau <= tau_top; tau += 1.0) taus.push_back(tau);
+  if (taus.size() < 8) return false;
+  if (taus.size() > 60) {
+    std::vector<double> kept;
+    for (int i = 0; i < 60; ++i) kept.push_back(taus[static_cast<std::size_t>(i * (taus.size() - 1) / 59)]);
+    taus = std::move(kept);
+  }
+  // Fractions from 0.1 of the width outside an edge to max_shoulder + 0.05
+  // inside, every 0.25 px at the near line; index 0 outermost.
+  const double df = 0.25 / f.width, out_f = 0.1, in_f = o.max_shoulder + 0.05;
+  const int samples = static_cast<int>((out_f + in_f) / df) + 1;
+  const int edge_index = static_cast<int>(std::lround(out_f / df));
+  // Per edge, the ridge's peak and half-level extent (fractions from the
+  // edge inward).
+  double ridge_at[2] = {0.0, 0.0}, ridge_lo[2] = {0.0, 0.0}, ridge_hi[2] = {0.0, 0.0};
+  for (int e = 0; e < 2; ++e) {
+    std::vector<double> half_sum[2] = {std::vector<double>(samples, 0.0), std::vector<double>(samples, 0.0)};
+    int half_lines[2] = {0, 0};
+    for (std::size_t i = 0; i < taus.size(); ++i) {
+      Vector2d pl, pr;
+      if (!f.scan(left, right, taus[i], &pl, &pr)) continue;
+      // Fraction x of the width measured from edge e inward.
+      auto at = [&](double x) -> Vector2d { return e == 0 ? Vector2d(pl + x * (pr - pl)) : Vector2d(pr - x * (pr - pl)); };
+      if (!s.inside(at(-out_f)) || !s.inside(at(in_f))) continue;
+      const int h = 2 * i < taus.size() ? 0 : 1;
+      for (int k = 0; k < samples; ++k) half_sum[h][k] += s(at(-out_f + k * df));
+      ++half_lines[h];
+    }
+    if (half_lines[0] < 4 || half_lines[1] < 4) return false;
+    std::vector<double> whole(samples), half[2] = {std::vector<double>(samples), std::vector<double>(samples)};
+    for (int k = 0; k < samples; ++k) {
+      for (int h = 0; h < 2; ++h) half[h][k] = half_sum[h][k] / half_lines[h];
+      whole[k] = (half_sum[0][k] + half_sum[1][k]) / (half_lines[0] + half_lines[1]);
+    }
+    // Searched from just outside the edge (a stripe the outline cut into)
+    // to max_shoulder inside; a ridge's flanks reach a stripe's width plus
+    // 1.5 px either side.
+    const int from = std::max(1, edge_index - static_cast<int>(1.5 / 0.25));
+    const int to = edge_index + static_cast<int>(o.max_shoulder / df);
+    const int reach = static_cast<int>((f.width / 50.0 + 1.5) / 0.25);
+    const Ridge r = firstRidge(whole, from, to, reach, contrast, contrast);
+    if (r.at < 0.0 || !std::isfinite(r.lo) || !std::isfinite(r.hi)) return false;
+    for (int h = 0; h < 2; ++h) {
+      const Ridge rh = firstRidge(half[h], from, to, reach, 0.5 * contrast, 0.5 * contrast);
+      if (rh.at < 0.0 || std::abs(rh.at - r.at) * 0.25 > std::max(1.0, 0.02 * f.width)) return false;
+    }
+    ridge_at[e] = -out_f + r.at * df;
+    ridge_lo[e] = -out_f + r.lo * df;
+    ridge_hi[e] = -out_f + r.hi * df;
+  }
+  // Alike within a tenth of the width (one edge may have been moved onto
+  // its stripe already, scan line by scan line, and the other not).
+  if (std::abs(ridge_lo[0] + ridge_hi[0] - ridge_lo[1] - ridge_hi[1]) > 0.2) return false;
+
+  // The band: mean over fractions 0.2 to 0.8, every 0.1 px up the axis from
+  // 2 px below the near line to 70 % of the way to the vanishing point.
+  const double dtau = 0.1, tau0 = -2.0, tau_max = std::min(tau_top, 0.7 * f.d_near);
+  auto across = [&](double tau, double a, double b, int n) {
+    Vector2d pl, pr;
+    if (!f.scan(left, right, tau, &pl, &pr) || !s.inside(pl + a * (pr - pl)) || !s.inside(pl + b * (pr - pl)))
+      return std::nan("");
+    double sum = 0.0;
+    for (int k = 0; k < n; ++k) sum += s(pl + (a + (b - a) * k / (n - 1.0)) * (pr - pl));
+    return sum / n;
+  };
+  std::vector<double> g;
+  for (double tau = tau0; tau <= tau_max; tau += dtau) {
+    const double v = across(tau, 0.2, 0.8, 25);
+    if (!std::isfinite(v)) break;
+    g.push_back(v);
+  }
+  const int reach = static_cast<int>(2.0 / dtau);
+  // Brighter than the pavement beyond it; before it a blast pad may be
+  // nearly as bright (a lighter surface): a local maximum there will do.
+  const Ridge band = firstRidge(g, static_cast<int>(-tau0 / dtau), static_cast<int>(g.size()) - 1, reach,
+                                0.25 * contrast, contrast);
+  if (band.at < 0.0 || !std::isfinite(band.lo) || !std::isfinite(band.hi)) return false;
+  const double lo = tau0 + band.lo * dtau, hi = tau0 + band.hi * dtau, width_f = hi - lo;
+  const double mid = 0.5 * (lo + hi);
+  // Across the whole width: both outer quarters and the middle fifth
+  // brighter at the band than a band's width beyond it (three scan lines
+  // each). The markings that follow are narrower: the designation in the
+  // middle, the touchdown zone's and the aiming point's in pairs off it
+  // (Annex 14, 5.2.2, 5.2.5, 5.2.6).
+  const double beyond = hi + std::max(1.0, width_f);
+  for (const auto& [a, b] : {std::pair{0.05, 0.25}, std::pair{0.4, 0.6}, std::pair{0.75, 0.95}}) {
+    double on = 0.0, off = 0.0;
+    for (int k = -1; k <= 1; ++k) {
+      on += across(mid + 0.2 * k, a, b, 9);
+      off += across(beyond + 0.2 * k, a, b, 9);
+    }
+    if (!(on - off >= 1.5 * contrast)) return false;
+  }
+
+  // Confirmed: the edges onto the stripes.
+  const auto vp = intersect(left, right);
+  if (!vp) return false;
+  for (int e = 0; e < 2; ++e) {
+    ImageLine& edge = e == 0 ? left : right;
+    // A ridge no wider than a stripe blurred (a 33rd of the width and 2 px):
+    // the stripe's outer boundary half a stripe (0.0075 to 0.015 of the
+    // width) outside its peak, to 0.15 px. A wider one may be a strip of
+    // lighter paving (its inner side the runway's edge), which the average
+    // cannot tell from a stripe: anywhere over its half-level extent, the
+    // middle with the extent's uniform spread, and 0.1 px for the crossings.
+    const double extent_px = (ridge_hi[e] - ridge_lo[e]) * f.width;
+    const bool narrow = extent_px <= f.width / 33.0 + 2.0;
+    const double x = narrow ? ridge_at[e] - 0.01125 : 0.5 * (ridge_lo[e] + ridge_hi[e]);
+    const Vector2d p = e == 0 ? Vector2d(nl + x * (nr - nl)) : Vector2d(nr - x * (nr - nl));
+    ImageLine moved;
+    moved.centroid = p;
+    moved.direction = (*vp - p).normalized();
+    if (moved.direction.dot(edge.direction) < 0.0) moved.direction = -moved.direction;
+    // The direction from the vanishing point, which the outline's edges
+    // give (a shoulder's edges meet there too).
+    const double sigma_p = narrow ? std::hypot(0.15, 0.0075 * f.width / std::sqrt(12.0))
+                                  : std::hypot(0.1, extent_px / std::sqrt(12.0));
+    const double cos_e = std::abs(moved.normal().dot(f.across));
+    moved.var_offset_px2 = std::pow(sigma_p * cos_e, 2);
+    const double dist = (*vp - p).norm();
+    moved.var_theta_rad2 = (edge.perpendicularVariance(*vp) + sigma_p * sigma_p) / (dist * dist);
+    moved.points = static_cast<int>(taus.size());
+    moved.span_px = dist;
+    moved.rms_px = edge.rms_px;
+    const double inset = x * f.width * cos_e;
+    // From the hypothesised edge: an edge moved scan line by scan line
+    // already adds that inset.
+    ev.edge_inset_px[e] = (ev.edge_moved[e] && std::isfinite(ev.edge_inset_px[e]) ? ev.edge_inset_px[e] : 0.0) + inset;
+    // The stripe, not the outline, is the runway's edge (the grey level's
+    // outline may be a shoulder's): moved wherever it is found.
+    edge = moved;
+    ev.edge_moved[e] = true;
+  }
+  // And the near line onto the threshold (up the axis the band was found on).
+  // The ridge's half-level depth F is no shallower than the band's (blur
+  // deepens it): the band alone puts the threshold, 6 m below the band's
+  // start, up to 0.2 F below the ridge's extent. A blast pad of a lighter
+  // surface is a ridge too, alone or merged with the band above it, and
+  // puts the threshold at its top: the threshold is taken anywhere from
+  // 0.2 F below the extent to its top, the middle with that uniform spread
+  // (the band alone, resolved, puts it at the low end: 0.6 F, 1.7 sigma,
+  // below the middle).
+  const double shift = mid - 0.1 * width_f;
+  const double sigma = std::hypot(1.2 * width_f / std::sqrt(12.0), 0.1);
+  const double cos_n = std::abs(near_line.normal().dot(f.axis));
+  near_line.centroid = f.mid + shift * f.axis;
+  near_line.var_offset_px2 = std::pow(sigma * cos_n, 2);
+  ev.averaged = true;
+  ev.near_moved = true;
+  ev.threshold_shift_px = shift;
+  ev.threshold_sigma_px = sigma;
+  ev.band_depth_px = width_f;
+  return true;
+}
+
 }  // namespace
 
 std::string MarkingEvidence::summary() const {
@@ -684,6 +913,14 @@ std::string MarkingEvidence::summary() const {
     char more[96];
     std::snprintf(more, sizeof more, "; grey step inside the edges %.2f / %.2f px", inner_step[0] ? inner_step_px[0] : std::nan(""),
                   inner_step[1] ? inner_step_px[1] : std::nan(""));
+    out += more;
+  }
+  if (averaged) {
+    char more[160];
+    std::snprintf(more, sizeof more,
+                  "; side stripes and threshold band found averaged along the runway (band %.2f px deep, "
+                  "threshold %.2f +- %.2f px up the axis)",
+                  band_depth_px, threshold_shift_px, threshold_sigma_px);
     out += more;
   }
   if (near_moved_to_sides) {
@@ -746,9 +983,13 @@ MarkingEvidence verifyMarkings(const cv::Mat& grey, int offset_u, int offset_v, 
     sideStripes(s, left, right, *near_line, 1.0, tauTop(), o, ev);
     if (ev.edge_moved[0] == edges_before[0] && ev.edge_moved[1] == edges_before[1]) break;
   }
+  // Not confirmed scan line by scan line: the markings averaged along the
+  // runway.
+  if (o.grey && !ev.stripes_found && !(ev.marked() && ev.thresholdConfirmed()))
+    averagedMarkings(s, left, right, *near_line, tauTop(), o, ev);
   // The threshold stripes, where resolved, say where the runway starts;
   // elsewhere the side stripes' start bounds it.
-  if (!ev.stripes_found) moveToSideStripesStart(left, right, *near_line, ev);
+  if (!ev.stripes_found && !ev.averaged) moveToSideStripesStart(left, right, *near_line, ev);
   return ev;
 }
 

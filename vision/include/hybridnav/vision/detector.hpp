@@ -231,6 +231,12 @@ struct MarkingEvidence {
   /// The near line was moved half-way up to where the side stripes begin,
   /// its variance that of the interval (the threshold stripes not found).
   bool near_moved_to_sides = false;
+  /// Both side stripes and the threshold stripes' band found in profiles
+  /// averaged along the runway (markings.hpp, step 4), where no scan line
+  /// resolves them: the edges and the near line placed by them, and the band's
+  /// half-level depth along the axis (px).
+  bool averaged = false;
+  double band_depth_px = 0.0;
   /// Whether markings were sought where a marked runway shows them and not
   /// found: the threshold stripes on a wide enough near end, or the side
   /// stripes on at least 12 scan lines per edge, found on under a quarter
@@ -239,26 +245,26 @@ struct MarkingEvidence {
   bool unmarked() const {
     const bool no_sides = edge_scans[0] >= 12 && edge_scans[1] >= 12 && 4 * edge_found[0] < edge_scans[0] &&
                           4 * edge_found[1] < edge_scans[1];
-    return (stripes_searched && !stripes_found) || no_sides;
+    return !averaged && ((stripes_searched && !stripes_found) || no_sides);
   }
   /// Whether the markings say where the threshold is: the threshold stripes
-  /// found, the near line moved to where the side stripes begin, or both
-  /// edges' side stripes beginning at the near line (found right above it,
-  /// or beginning within 4 px or three of their sigmas: no blast pad or
-  /// stopway between).
+  /// found (on scan lines or averaged), the near line moved to where the
+  /// side stripes begin, or both edges' side stripes beginning at the near
+  /// line (found right above it, or beginning within 4 px or three of their
+  /// sigmas: no blast pad or stopway between).
   bool thresholdConfirmed() const {
-    if (stripes_found || near_moved_to_sides) return true;
+    if (stripes_found || near_moved_to_sides || averaged) return true;
     for (int e = 0; e < 2; ++e)
       if (!sides_from_near[e] && !(sides_begin_px[e] <= std::max(4.0, 3.0 * sides_begin_sigma_px[e]))) return false;
     return true;
   }
   /// Whether the markings confirm a runway: its threshold stripes found, or
   /// its side stripes along both edges on half or more of at least 12 scan
-  /// lines each.
+  /// lines each, or both found averaged along the runway.
   bool marked() const {
     const bool sides = edge_scans[0] >= 12 && edge_scans[1] >= 12 && 2 * edge_found[0] >= edge_scans[0] &&
                        2 * edge_found[1] >= edge_scans[1];
-    return stripes_found || sides;
+    return stripes_found || sides || averaged;
   }
   /// One line for reports and logs.
   std::string summary() const;

@@ -31,11 +31,16 @@
 ///     begin: both edges' stripes beginning well above the near line bound
 ///     the threshold between the pavement's start and theirs (a stopway or a
 ///     blast pad has none), and the near line moves to the middle of that
-///     interval with its uniform spread as variance.
+///     interval with its uniform spread as variance;
+///  4. where neither confirms the runway (the markings finer than a scan line
+///     resolves, a few kilometres out), the same markings in profiles averaged
+///     along the runway: each side stripe at one fraction of the width on
+///     every scan line, the threshold stripes' band at one distance up the
+///     axis across the whole width (grey level only, MarkingOptions::grey).
 /// The thesis (section 4.3) takes the pavement's outline for the runway;
 /// real runways are not that clean.
 ///
-/// Each step runs only where the markings are resolved (the stripes at least
+/// Steps 1 to 3 run only where the markings are resolved (the stripes at least
 /// about 1.2 px wide); elsewhere the hypothesis is neither confirmed nor
 /// changed, and the result says so.
 #include "hybridnav/vision/detector.hpp"
@@ -56,6 +61,9 @@ struct MarkingOptions {
   /// stripe's inner edge): the stripe is sought from a stripe's width plus
   /// 1.5 px outside (2 px at least) and an edge is moved outwards onto it too.
   bool move_outward = false;
+  /// The grey level's outline (every paved surface alike): step 4, markings
+  /// too fine for one scan line sought in averaged profiles.
+  bool grey = false;
 };
 
 /// MarkingEvidence (what the markings said) is declared in detector.hpp.
