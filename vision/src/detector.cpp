@@ -924,10 +924,16 @@ double exposureGain(const cv::Mat& image8) {
   return median < kDarkMedian ? std::min(kMaxGain, 100.0 / std::max(1, median)) : 1.0;
 }
 
-/// Whether B, G, R planes differ anywhere (a grey photograph decoded as
-/// BGR has three equal ones).
-bool coloured(const cv::Mat (&ch)[3]) {
-  return cv::norm(ch[1], ch[0], cv::NORM_INF) > 0.0 || cv::norm(ch[2], ch[1], cv::NORM_INF) > 0.0;
+/// Whether an 8-bit BGR image's B, G, R differ anywhere (a grey photograph
+/// decoded as BGR has three equal planes): read in place, up to the first
+/// pixel that differs (a colour frame's first, as a rule), not split.
+bool coloured(const cv::Mat& bgr) {
+  for (int y = 0; y < bgr.rows; ++y) {
+    const auto* row = bgr.ptr<cv::Vec3b>(y);
+    for (int x = 0; x < bgr.cols; ++x)
+      if (row[x][0] != row[x][1] || row[x][1] != row[x][2]) return true;
+  }
+  return false;
 }
 
 /// The image box (clipped) holding a hypothesis between its near line and
@@ -1311,9 +1317,7 @@ double noiseSigma(const cv::Mat& image8) {
 Detection RunwayDetector::detectEitherChannel(const cv::Mat& image, const std::vector<CornerPrior>& priors) const {
   DetectorParams q = params_;
   // A grey image has no vegetation index: the grey level alone.
-  cv::Mat ch[3];
-  if (image.channels() == 3) cv::split(image, ch);
-  if (image.channels() != 3 || !coloured(ch)) {
+  if (image.channels() != 3 || !coloured(image)) {
     q.channel = 0;
     return RunwayDetector(q).detect(image, priors);
   }
@@ -1400,10 +1404,10 @@ Detection RunwayDetector::detect(const cv::Mat& input, const std::vector<CornerP
   cv::Mat c8;
   // The vegetation index needs colour: a grey image, or a grey photograph
   // decoded as BGR (all three channels equal), takes the grey path.
-  cv::Mat ch[3];
-  if (image.channels() == 3) cv::split(region, ch);  // B, G, R
-  const bool colour = image.channels() == 3 && coloured(ch);
+  const bool colour = image.channels() == 3 && coloured(region);
   const bool vegetation = p.channel >= 0.5 && colour;
+  cv::Mat ch[3];
+  if (vegetation) cv::split(region, ch);  // B, G, R
   out.contrast = vegetation ? "vegetation" : "grey";
   cv::Mat lf;  // vegetation channel with far_end_by_grey: the grey image too, for the far end
   // The camera's exposure, read off the whole frame: an under-exposed frame's
