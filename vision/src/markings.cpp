@@ -769,10 +769,12 @@ bool averagedMarkings(const GreySampler& s, ImageLine& left, ImageLine& right, I
     const int from = std::max(1, edge_index - static_cast<int>(1.5 / 0.25));
     const int to = edge_index + static_cast<int>(o.max_shoulder / df);
     const int reach = static_cast<int>((f.width / 50.0 + 1.5) / 0.25);
-    const Ridge r = firstRidge(whole, from, to, reach, contrast, contrast);
+    // Brighter than the pavement inside it by the contrast; outside it a
+    // shoulder may be nearly as bright (a lighter surface): half of it.
+    const Ridge r = firstRidge(whole, from, to, reach, 0.5 * contrast, contrast);
     if (r.at < 0.0 || !std::isfinite(r.lo) || !std::isfinite(r.hi)) return false;
     for (int h = 0; h < 2; ++h) {
-      const Ridge rh = firstRidge(half[h], from, to, reach, 0.5 * contrast, 0.5 * contrast);
+      const Ridge rh = firstRidge(half[h], from, to, reach, 0.25 * contrast, 0.5 * contrast);
       if (rh.at < 0.0 || std::abs(rh.at - r.at) * 0.25 > std::max(1.0, 0.02 * f.width)) return false;
     }
     ridge_at[e] = -out_f + r.at * df;
