@@ -8,6 +8,7 @@
 #include <catch2/catch.hpp>
 #include <cmath>
 #include <opencv2/imgproc.hpp>
+#include <string>
 #include <vector>
 
 #include "hybridnav/vision/detector.hpp"
@@ -509,6 +510,15 @@ TEST_CASE("markings: threshold stripes farther inside the edges than a runway's 
     CHECK((c.uv - t).norm() > 5.0);
     CHECK(nees(c, t) < 9.21);
   }
+  // The grey level on bare ground, the same paint: the outline (the
+  // shoulders', 0.19 to 0.81) is confirmed by every other check and
+  // reported by none, for this reason alone.
+  a.ground = kWet;
+  const vision::Detection g = vision::RunwayDetector(anyGround(0)).detect(render(a));
+  INFO("grey level: " << g.reason << " / " << (g.markings ? g.markings->summary() : "no markings"));
+  CHECK(g.contrast == "grey");
+  CHECK(g.corners.empty());
+  CHECK(g.reason.find("threshold stripes farther inside than a runway's") != std::string::npos);
 }
 
 TEST_CASE("canny_median_factor: on textured ground the grey level still finds the marked runway", "[vision][markings]") {
