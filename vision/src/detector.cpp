@@ -1639,7 +1639,6 @@ Detection RunwayDetector::detect(const cv::Mat& input, const std::vector<CornerP
     // 50th) once about half a sigma.
     mo.stripes_min_width_px = std::max(p.stripes_min_width_px, 50.0 * noise_blur);
     mo.sides_min_width_px = 25.0 * noise_blur;
-    mo.move_outward = !vegetation;
     mo.grey = !vegetation;
     return verifyMarkings(grey, box.x, box.y, *hy.left, *hy.right, hy.near_line ? &*hy.near_line : nullptr,
                           hy.far_line ? &*hy.far_line : nullptr, mo);

@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <numeric>
 #include <opencv2/core.hpp>
 #include <vector>
 
@@ -95,6 +96,26 @@ struct Frame {
   }
 };
 
+/// The scan lines every px from tau_from to tau_to (px up the axis, either
+/// way) whose both ends are in the image and at least 8 px apart, at most 60
+/// of them evenly chosen.
+std::vector<double> scanLines(const GreySampler& s, const Frame& f, const ImageLine& left, const ImageLine& right,
+                              double tau_from, double tau_to) {
+  std::vector<double> taus;
+  const double dir = tau_to >= tau_from ? 1.0 : -1.0;
+  for (double tau = tau_from; dir * (tau_to - tau) >= 0.0; tau += dir) {
+    Vector2d pl, pr;
+    if (f.scan(left, right, tau, &pl, &pr) && (pr - pl).norm() >= 8.0 && s.inside(pl) && s.inside(pr))
+      taus.push_back(tau);
+  }
+  if (taus.size() > 60) {
+    std::vector<double> kept;
+    for (int i = 0; i < 60; ++i) kept.push_back(taus[static_cast<std::size_t>(i * (taus.size() - 1) / 59)]);
+    taus = std::move(kept);
+  }
+  return taus;
+}
+
 /// Grey levels from a to b, every 0.25 px (or 400 samples: a stripe of 3 %
 /// of the runway's width keeps a dozen), or `samples` of them.
 std::vector<double> profile(const GreySampler& s, const Vector2d& a, const Vector2d& b, int samples = 0) {
@@ -106,10 +127,10 @@ std::vector<double> profile(const GreySampler& s, const Vector2d& a, const Vecto
 }
 
 /// How far outside a hypothesised edge (px) the side stripe is sought on a
-/// runway `width` px wide: 2 px, or with move_outward a stripe's width (a
+/// runway `width` px wide: 2 px, or on the grey level's outline a stripe's width (a
 /// 50th of a 45 m runway's: 0.9 m) plus 1.5 px.
 double stripeSearchOutside(double width, const MarkingOptions& o) {
-  return o.move_outward ? std::max(2.0, width / 50.0 + 1.5) : 2.0;
+  return o.grey ? std::max(2.0, width / 50.0 + 1.5) : 2.0;
 }
 
 /// Grey level (8-bit) from which a marking's profile is taken as clipped by
@@ -477,19 +498,8 @@ void sideStripes(const GreySampler& s, ImageLine& left, ImageLine& right, const 
                  double tau_from, double tau_to, const MarkingOptions& o, MarkingEvidence& ev) {
   const Frame f(left, right, reference);
   if (!f.valid) return;
-  // Scan lines every px whose both ends are in the image, at most 60.
-  std::vector<double> taus;
   const double dir = tau_to >= tau_from ? 1.0 : -1.0;
-  for (double tau = tau_from; dir * (tau_to - tau) >= 0.0; tau += dir) {
-    Vector2d pl, pr;
-    if (f.scan(left, right, tau, &pl, &pr) && (pr - pl).norm() >= 8.0 && s.inside(pl) && s.inside(pr))
-      taus.push_back(tau);
-  }
-  if (taus.size() > 60) {
-    std::vector<double> kept;
-    for (int i = 0; i < 60; ++i) kept.push_back(taus[static_cast<std::size_t>(i * (taus.size() - 1) / 59)]);
-    taus = std::move(kept);
-  }
+  const std::vector<double> taus = scanLines(s, f, left, right, tau_from, tau_to);
   std::vector<Vector2d> pts[2];
   std::vector<double> inset_fraction[2], clipped_rise[2];
   // Per edge, the inner steps strong enough (half a marking's contrast):
@@ -597,7 +607,7 @@ void sideStripes(const GreySampler& s, ImageLine& left, ImageLine& right, const 
     // the LFBO frames: -0.2 to -0.7 px on approach, 0 on the runway).
     const bool moves_in = inset > std::max(kMinInsetPx, 3.0 * sigma) && ev.edge_inset_px[e] > kMinInsetPx;
     const bool moves_out =
-        o.move_outward && inset < -std::max(kMinInsetPx, 3.0 * sigma) && ev.edge_inset_px[e] < -kMinInsetPx;
+        o.grey && inset < -std::max(kMinInsetPx, 3.0 * sigma) && ev.edge_inset_px[e] < -kMinInsetPx;
     if (moves_in || moves_out) {
       ImageLine moved = *fitted;
       if (moved.direction.dot(edge.direction) < 0.0) moved.direction = -moved.direction;
@@ -727,15 +737,9 @@ bool averagedMarkings(const GreySampler& s, ImageLine& left, ImageLine& right, I
   const double contrast = 0.25 * o.contrast_dn;
   Vector2d nl = Vector2d::Zero(), nr = Vector2d::Zero();
   if (!f.scan(left, right, 0.0, &nl, &nr)) return false;
-  // Scan lines every px from 1 px above the near line, at most 60.
-  std::vector<double> taus;
-  for (double tau = 1.0; tau <= tau_top; tau += 1.0) taus.push_back(tau);
+  // The side stripes' scan lines, from 1 px above the near line.
+  const std::vector<double> taus = scanLines(s, f, left, right, 1.0, tau_top);
   if (taus.size() < 8) return false;
-  if (taus.size() > 60) {
-    std::vector<double> kept;
-    for (int i = 0; i < 60; ++i) kept.push_back(taus[static_cast<std::size_t>(i * (taus.size() - 1) / 59)]);
-    taus = std::move(kept);
-  }
   // Fractions from 0.1 of the width outside an edge to max_shoulder + 0.05
   // inside, every 0.25 px at the near line; index 0 outermost.
   const double df = 0.25 / f.width, out_f = 0.1, in_f = o.max_shoulder + 0.05;
@@ -792,9 +796,8 @@ bool averagedMarkings(const GreySampler& s, ImageLine& left, ImageLine& right, I
     Vector2d pl, pr;
     if (!f.scan(left, right, tau, &pl, &pr) || !s.inside(pl + a * (pr - pl)) || !s.inside(pl + b * (pr - pl)))
       return std::nan("");
-    double sum = 0.0;
-    for (int k = 0; k < n; ++k) sum += s(pl + (a + (b - a) * k / (n - 1.0)) * (pr - pl));
-    return sum / n;
+    const std::vector<double> g_ab = profile(s, pl + a * (pr - pl), pl + b * (pr - pl), n);
+    return std::accumulate(g_ab.begin(), g_ab.end(), 0.0) / static_cast<double>(g_ab.size());
   };
   std::vector<double> g;
   for (double tau = tau0; tau <= tau_max; tau += dtau) {

@@ -56,13 +56,12 @@ struct MarkingOptions {
   double stripes_min_width_px = 40; ///< runway width at the near line from which the stripes are sought
   double max_shoulder = 0.3;        ///< the side stripe is sought this far inside an edge (fraction of the width)
   double sides_min_width_px = 4;    ///< runway width from which a scan line counts as a try for the side stripes
-  /// The hypothesised edge may lie inside its side stripe (a grey-level
-  /// outline of a runway darker than its surroundings, taken at the white
-  /// stripe's inner edge): the stripe is sought from a stripe's width plus
-  /// 1.5 px outside (2 px at least) and an edge is moved outwards onto it too.
-  bool move_outward = false;
-  /// The grey level's outline (every paved surface alike): step 4, markings
-  /// too fine for one scan line sought in averaged profiles.
+  /// The hypothesis is the grey level's outline (every paved surface alike).
+  /// Its edge may lie inside its side stripe (a runway darker than its
+  /// surroundings, taken at the white stripe's inner edge): the stripe is
+  /// sought from a stripe's width plus 1.5 px outside (2 px at least) and an
+  /// edge is moved outwards onto it too; and step 4 seeks markings too fine
+  /// for one scan line in averaged profiles.
   bool grey = false;
 };
 
