@@ -21,6 +21,12 @@ namespace {
 
 constexpr double kGrossPx = 5.0;
 
+/// The detector's parameters with the camera's focal length (DetectorParams::focal_px).
+vision::DetectorParams withFocal(vision::DetectorParams p, double fx_px) {
+  p.focal_px = fx_px;
+  return p;
+}
+
 double msSince(std::chrono::steady_clock::time_point t0) {
   return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
 }
@@ -78,7 +84,7 @@ ImageVideoSource::ImageVideoSource(const fusion::RunContext& context, const Imag
       airport_(airportSpec(config.aerodrome, spec_.runway)),
       scene_(std::make_shared<const render::Scene>(render::buildAirportScene(airport_))),
       corners_l_(render::thresholdCorners(airport_.runways.front())),
-      detector_(config.detector),
+      detector_(withFocal(config.detector, spec_.camera.intrinsics.fx)),
       clock_(context.t0_s, spec_.rate_hz, context.t_end_s),
       bias_sigma_px_(spec_.bias_sigma_px.value_or(kDetectorBiasSigmaPx)),
       keep_(context.source_files) {

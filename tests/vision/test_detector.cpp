@@ -764,6 +764,33 @@ TEST_CASE("a quadrilateral as wide at its far end as at its near end is no runwa
   CHECK(vision::RunwayDetector().detect(syntheticRunway(runway)).corners.size() == 4);
 }
 
+TEST_CASE("max_length_widths: ends whose widths imply a runway hundreds of widths long are no runway",
+          "[vision][detector]") {
+  // Each end is f W / z wide: a near end 24 px wide and a far end 4 px wide
+  // 120 px above it, seen with a focal length of 1500 px, make a runway
+  // 1500 x (1/4 - 1/24) = 313 widths long (a field boundary on the horizon);
+  // one 16 px wide at the far end, 31 widths (3 km x 90 m, or 1.5 km x 45 m).
+  const std::array<Vector2d, 4> implausible = {Vector2d(308.3, 420.6), Vector2d(332.3, 420.6), Vector2d(318.3, 300.4),
+                                               Vector2d(322.3, 300.4)};
+  const std::array<Vector2d, 4> runway = {Vector2d(308.3, 420.6), Vector2d(332.3, 420.6), Vector2d(312.3, 300.4),
+                                          Vector2d(328.3, 300.4)};
+  vision::DetectorParams p;
+  p.focal_px = 1500.0;
+  const vision::Detection rejected = vision::RunwayDetector(p).detect(syntheticRunway(implausible));
+  INFO(rejected.reason);
+  CHECK(rejected.corners.empty());
+  const vision::Detection kept = vision::RunwayDetector(p).detect(syntheticRunway(runway));
+  INFO(kept.reason);
+  CHECK(kept.corners.size() == 4);
+  // The check, not something else, rejected it: off, the ends are reported.
+  vision::DetectorParams off = p;
+  off.max_length_widths = 10000.0;
+  CHECK(vision::RunwayDetector(off).detect(syntheticRunway(implausible)).corners.size() >= 2);
+  // The focal length unknown, the widest camera's (120 deg: 185 px across
+  // 640 px) is assumed, under which these ends imply 29 widths only.
+  CHECK(vision::RunwayDetector().detect(syntheticRunway(implausible)).corners.size() >= 2);
+}
+
 TEST_CASE("edges that meet far off the image are no runway: a mast's sides", "[vision][detector]") {
   // A grey mast standing in the grass, 8.1 px wide at its foot and tapering
   // to 6.1 px above the image: its sides meet 1860 px above its foot, where

@@ -71,6 +71,13 @@ std::vector<char> typicalTransitions(const std::vector<double>& transition_px) {
 /// Line through p along d, as u at row v (d must not be horizontal).
 double uAtRow(const Vector2d& p, const Vector2d& d, double v) { return p.x() + (v - p.y()) * d.x() / d.y(); }
 
+/// The shortest focal length (px) of a camera `width` px wide that looks at
+/// a runway: a 120 deg horizontal field of view (wider than a cockpit or nose
+/// camera short of a fisheye).
+double focalLowerBound(int width) {
+  return 0.5 * width / std::tan(60.0 * kPi / 180.0);
+}
+
 std::optional<Vector2d> intersectRays(const Vector2d& p, const Vector2d& d, const Vector2d& q, const Vector2d& e) {
   const double den = d.x() * e.y() - d.y() * e.x();
   if (std::abs(den) < 1e-9) return std::nullopt;
@@ -831,7 +838,38 @@ class Pipeline {
       const double depth = std::abs(hy.far_line->distance(0.5 * (nl + nr)));
       if (depth < p_.min_aspect * near_width) return false;
     }
+    if (hy.near_line && hy.far_line && !plausibleLength(hy)) return false;
     return hy.near_line || hy.far_line;
+  }
+
+  /// Whether a hypothesis' two ends are as wide as a runway's can be. Each
+  /// end is f W / z wide in the image (z its depth along the optical axis, f
+  /// the focal length in pixels), so f (1 / w_far - 1 / w_near) is
+  /// (z_far - z_near) / W: the runway's length in widths (times the cosine of
+  /// its angle to the optical axis, under 10 deg on an approach), whatever
+  /// its width and range. The far width is taken wider by 1 px plus three
+  /// sigmas of its edges (blur, the fits' scatter) and an unknown focal
+  /// length as that of the widest camera (focalLowerBound): both only shorten
+  /// the runway implied. (Seed 203 of the randomized worlds, a field's
+  /// boundary 19.6 km out, the runway out of view: ends 5.3 and 1.2 px wide,
+  /// 1015 widths long at the camera's 1545 px.)
+  bool plausibleLength(const Hypothesis& hy) const {
+    // Width between the edges along an end line, and the variance of the
+    // edges' positions where they cross it.
+    auto across = [&](const ImageLine& end, double* var) -> std::optional<double> {
+      const auto a = intersectRays(end.centroid, end.direction, hy.left->centroid, hy.left->direction);
+      const auto b = intersectRays(end.centroid, end.direction, hy.right->centroid, hy.right->direction);
+      if (!a || !b) return std::nullopt;
+      *var = hy.left->perpendicularVariance(*a) + hy.right->perpendicularVariance(*b);
+      return (*b - *a).norm();
+    };
+    double var = 0.0;
+    const auto near_w = across(*hy.near_line, &var);
+    const auto far_w = across(*hy.far_line, &var);
+    if (!near_w || !far_w || !(*near_w > 0.0)) return true;
+    const double far_hi = *far_w + 1.0 + 3.0 * std::sqrt(var);
+    const double f = p_.focal_px > 0.0 ? p_.focal_px : focalLowerBound(width_);
+    return f * (1.0 / far_hi - 1.0 / *near_w) <= p_.max_length_widths;
   }
 
  private:
@@ -1063,6 +1101,10 @@ const std::vector<ParameterInfo>& parameterTable() {
        "smallest ratio of the runway's image depth (near to far end) to its near-end width when both ends are "
        "seen: about height / width for a long runway (0.3: 13.5 m above a 45 m runway, whose threshold is "
        "crossed at about 15 m; a town band on the horizon is far flatter)"},
+      {"max_length_widths", &P::max_length_widths, 10, 10000, false,
+       "largest runway length, in widths, that the widths of its two ends may imply when both are seen "
+       "(focal length x (1 / far width - 1 / near width)): the longest runways are under 130 widths long "
+       "(3 km x 23 m); a field's boundary far out may imply a thousand (see focal_px for the focal length)"},
       {"min_corner_angle_deg", &P::min_corner_angle_deg, 0, 89, false,
        "an edge and an end line crossing at a smaller angle give no corner (deg); above it the corner's "
        "covariance (max_sigma_px) decides: the far end seen from the runway crosses its edges at 5-10 deg, "

@@ -42,7 +42,9 @@ std::string detectHelp() {
          "was reported (absent when some were).\n"
          "  --camera F   camera asset (format of assets/cameras/cockpit.yaml): each corner adds its camera angles\n"
          "               \"alpha_u_rad\", \"alpha_v_rad\" (tan alpha = normalised undistorted coordinate) and\n"
-         "               \"cov_rad2\"; the image must have the camera's size\n"
+         "               \"cov_rad2\"; the image must have the camera's size; its focal length bounds the runway\n"
+         "               length the two ends' widths may imply (parameter max_length_widths; without a camera\n"
+         "               a 120 deg field of view is assumed)\n"
          "  --prior F    YAML or JSON predicted corners, tracking mode (search near them):\n"
          "               {corners: [{corner: near_left, u_px: 612.3, v_px: 540.1, sigma_px: 3}, ...]}\n"
          "               (or cov_px2: [[a, b], [b, c]] instead of sigma_px)\n"
@@ -132,8 +134,7 @@ int detectCommand(const std::vector<std::string>& args) {
     return 0;
   }
   if (image_path.empty()) throw ConfigError("detect: --image F is required (see --help)");
-  const vision::DetectorParams params =
-      loadDetectorParams(params_path.empty() ? defaultDetectorParamsPath() : params_path);
+  vision::DetectorParams params = loadDetectorParams(params_path.empty() ? defaultDetectorParamsPath() : params_path);
   std::optional<geometry::Camera> camera;
   if (!camera_path.empty()) camera = loadCamera(camera_path);
   const std::vector<vision::CornerPrior> priors =
@@ -148,6 +149,7 @@ int detectCommand(const std::vector<std::string>& args) {
     throw ConfigError(image_path + ": " + std::to_string(image.cols) + " x " + std::to_string(image.rows) +
                       " px, but the camera " + camera_path + " is " + std::to_string(camera->intrinsics.width) + " x " +
                       std::to_string(camera->intrinsics.height) + " px");
+  if (camera) params.focal_px = camera->intrinsics.fx;
   const vision::RunwayDetector detector(params);
   const auto t0 = std::chrono::steady_clock::now();
   const vision::Detection detection = detector.detect(image, priors);

@@ -19,6 +19,7 @@
 #include <vector>
 
 #include "hybridnav/app/arguments.hpp"
+#include "hybridnav/app/camera_loader.hpp"
 #include "hybridnav/app/config.hpp"
 #include "hybridnav/app/detector_commands.hpp"
 #include "hybridnav/app/detector_params.hpp"
@@ -73,6 +74,13 @@ vision::Sequence loadSequenceOrFail(const std::string& dir) {
   } catch (const std::runtime_error& e) {
     throw ConfigError(e.what());
   }
+}
+
+/// The focal length fx (px) of the camera a rendered folder was made with
+/// (its camera_used.yaml; 0 when it has none): DetectorParams::focal_px.
+double framesFocalPx(const std::string& dir) {
+  const fs::path camera = fs::path(dir) / "camera_used.yaml";
+  return fs::exists(camera) ? loadCamera(camera.string()).intrinsics.fx : 0.0;
 }
 
 vision::DetectorParams paramsOrDefault(const std::string& path) {
@@ -497,7 +505,8 @@ std::string evalHelp() {
          "                               [--track-sigma PX] [--threads N] [--quiet]\n"
          "Runs the runway corner detector over every frame of a `hybridnav render` folder and compares each\n"
          "reported corner with the ground-truth corner of the same name (groundtruth.csv).\n"
-         "  --frames DIR      rendered sequence (frames/, frames.csv, groundtruth.csv, config_used.yaml)\n"
+         "  --frames DIR      rendered sequence (frames/, frames.csv, groundtruth.csv, config_used.yaml; its\n"
+         "                    camera_used.yaml gives the detector the focal length, see detect --camera)\n"
          "  --params F        detector parameters YAML (see `hybridnav tune`, best_params.yaml; default:\n"
          "                    assets/detector/msaa4.yaml, for the renderer's default 4x anti-aliased frames)\n"
          "  --mode M          cold (default): every frame without prior; track: the prior of frame k is the\n"
@@ -851,6 +860,7 @@ int evalDetectorCommand(const std::vector<std::string>& args) {
     info.track_sigma_px = track_sigma;
     info.params_file = params_file.empty() ? defaultDetectorParamsPath() : params_file;
     info.params = loadDetectorParams(info.params_file);
+    info.params.focal_px = framesFocalPx(frames);
     sequence = loadSequenceOrFail(frames);
   });
   if (help) {
@@ -1079,6 +1089,10 @@ TuneSetup tuneSetup(const std::vector<std::string>& args) {
   if (t.out.empty()) throw ConfigError("tune: --out DIR is required (see --help)");
   t.grid = t.grid_file.empty() ? defaultGrid() : loadGrid(t.grid_file);
   t.base = paramsOrDefault(params_file);
+  // One detector serves every folder: the focal length when their cameras share it, else unknown.
+  t.base.focal_px = framesFocalPx(dirs.front());
+  for (const auto& d : dirs)
+    if (framesFocalPx(d) != t.base.focal_px) t.base.focal_px = 0.0;
   for (const auto& d : dirs) {
     vision::Sequence s = loadSequenceOrFail(d);
     if (t.every > 1) {

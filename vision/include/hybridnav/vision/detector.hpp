@@ -99,6 +99,7 @@ struct DetectorParams {
   double covariance_scale = 1.0;        ///< factor on the fitted covariance (consistency tuning)
   double max_end_lean_deg = 12;         ///< end lines lean at most this from the perpendicular of the bisector
   double min_aspect = 0.3;              ///< image depth / near width of a runway seen at both ends, at least
+  double max_length_widths = 150;       ///< runway length in widths the two ends' widths may imply, at most
   double min_corner_angle_deg = 3;      ///< edges and end lines crossing at a smaller angle give no corner
   double max_sigma_px = 1.0;            ///< corners with a larger fitted sigma (major axis, before covariance_scale) are not reported
   double min_confidence = 0.3;          ///< detections below this confidence are not reported
@@ -111,6 +112,12 @@ struct DetectorParams {
   double grey_line_model_sigma_px = 0.25; ///< grey level: line_model_sigma_px at least this (the markings' placement of the lines)
   double noise_blur_per_dn = 0;         ///< smoothing raised to at least this times the frame's measured noise sigma (8-bit DN; 0: off)
   double canny_median_factor = 0;       ///< Canny's thresholds raised so that the high one is at least this times the median gradient (0: off)
+  /// The camera's focal length fx (px) when known: not a parameter (a
+  /// property of the camera, no file key), set by the commands that have a
+  /// camera (detect --camera, eval-detector on a rendered folder, run). 0:
+  /// unknown, the shortest a runway-viewing camera has assumed (120 deg
+  /// horizontal field of view), which only weakens max_length_widths.
+  double focal_px = 0;
 };
 
 struct ParameterInfo {
