@@ -1811,9 +1811,12 @@ Detection RunwayDetector::detect(const cv::Mat& input, const std::vector<CornerP
     const double w = uAtRow(h.right->centroid, h.right->direction, x.y()) - uAtRow(h.left->centroid, h.left->direction, x.y());
     if (!std::isfinite(w)) return 0.0;
     double var = confirmedEdge(e) || !shoulderPossible(e) ? 0.0 : w * w / 108.0;
-    // An edge moved onto clipped paint: its outward bias, uniform up to the
-    // bound MarkingEvidence::edge_clip_bias_px (second moment b^2 / 3).
-    if (out.markings && out.markings->edge_moved[e]) var += std::pow(out.markings->edge_clip_bias_px[e], 2) / 3.0;
+    // An edge moved onto clipped paint, or onto a stripe finer than the
+    // blur: its outward bias, uniform up to the bound
+    // MarkingEvidence::edge_clip_bias_px or blurBiasBound (second moment
+    // b^2 / 3).
+    if (out.markings && out.markings->edge_moved[e])
+      var += std::pow(std::max(out.markings->edge_clip_bias_px[e], out.markings->blurBiasBound(e, w)), 2) / 3.0;
     if (!vegetation && h.polarity > 0.0 && !(out.markings && out.markings->edge_moved[e])) var += w * w / 3267.0;
     return var;
   };

@@ -137,15 +137,37 @@ double stripeSearchOutside(double width, const MarkingOptions& o) {
 /// the sensor's saturation.
 constexpr double kClippedDn = 254.0;
 
+/// The half-level extent (px) of the ridge of g at `peak` (rising from `low`
+/// before it; samples `step_px` apart) when it is at most `limit_px`, both
+/// crossings found within that reach; NaN otherwise.
+double narrowRidgeExtent(const std::vector<double>& g, int peak, double low, double limit_px, double step_px) {
+  const int n = static_cast<int>(g.size());
+  if (peak < 1 || peak + 1 >= n) return std::nan("");
+  const int reach = static_cast<int>(std::ceil(limit_px / step_px)) + 1;
+  auto at = [&](int i) { return g[static_cast<std::size_t>(i)]; };
+  double after = at(peak);
+  for (int i = peak + 1; i < std::min(n, peak + reach + 1); ++i) after = std::min(after, at(i));
+  auto crossing = [&](double level, int dir) {
+    for (int i = peak; i + dir >= 0 && i + dir < n && std::abs(i + dir - peak) <= reach; i += dir)
+      if (at(i + dir) < level) return i + dir * (at(i) - level) / std::max(1e-9, at(i) - at(i + dir));
+    return std::nan("");
+  };
+  const double lo = crossing(0.5 * (at(peak) + low), -1), hi = crossing(0.5 * (at(peak) + after), 1);
+  const double extent = (hi - lo) * step_px;
+  return std::isfinite(extent) && extent <= limit_px ? extent : std::nan("");
+}
+
 /// The side stripe of one edge on one scan line: the outer boundary of the
 /// first bright ridge inward from the hypothesised edge point `pe` (inward
 /// unit direction `in`), as a distance inward (px); NaN when none. Where the
 /// ridge's top is clipped (white paint over-exposed), `*clipped_rise_px`
 /// receives the length of its rise from the foot to the clip level (NaN
-/// otherwise).
+/// otherwise); where the ridge is a stripe finer than the blur,
+/// `*blur_sigma_px` the sigma of its blurred profile (NaN otherwise).
 double sideStripeInset(const GreySampler& s, const Vector2d& pe, const Vector2d& in, double width, double pavement,
-                       const MarkingOptions& o, double* clipped_rise_px) {
+                       const MarkingOptions& o, double* clipped_rise_px, double* blur_sigma_px) {
   *clipped_rise_px = std::nan("");
+  *blur_sigma_px = std::nan("");
   const double outside = stripeSearchOutside(width, o);
   const Vector2d a = pe - outside * in, b = pe + (o.max_shoulder * width + 1.0) * in;
   if (!s.inside(a) || !s.inside(b)) return std::nan("");
@@ -163,6 +185,24 @@ double sideStripeInset(const GreySampler& s, const Vector2d& pe, const Vector2d&
       while (peak + 1 < static_cast<int>(g.size()) && g[peak + 1] >= g[peak]) ++peak;
       const double at = steepestRise(g, low_at, peak);
       if (at < 0.0) return std::nan("");
+      // A ridge no wider than a stripe blurred (half-level extent within a
+      // 33rd of the width and 2 px, as the averaged side stripes'), of a
+      // stripe finer than two sigmas of its blurred profile (the extent /
+      // 2.355 of a Gaussian) even at its widest (0.03 of the width: 0.9 m of
+      // 30 m, Annex 14, 5.2.7): its steepest rise lies about that sigma
+      // outside its centre, its outer boundary half a stripe (at least
+      // 0.0075 of the width, 0.9 m of 60 m) outside it, and the rise up to
+      // the difference outside the boundary (seed 130 of the randomized worlds,
+      // 2 to 3.4 km, stripes 0.3 to 0.5 px wide: edges 0.6 to 0.8 px outward
+      // at sigma 0.2 px). Not on the grey level's outline: the edges moved
+      // there showed a mean outward offset of -0.15 to 0.47 px on the
+      // stored draws (the vegetation index's 0.56 to 1.39), and the term
+      // made their NEES per dof 0.15 to 0.5.
+      if (!o.grey && g[peak] < kClippedDn) {
+        const double extent = narrowRidgeExtent(g, peak, low, width / 33.0 + 2.0, step);
+        const double sigma = extent / 2.355;
+        if (std::isfinite(extent) && 0.03 * width < 2.0 * sigma) *blur_sigma_px = sigma;
+      }
       if (g[peak] >= kClippedDn) {
         // From the ramp's foot (a tenth of the way up) to the clip.
         int top = low_at;
@@ -245,8 +285,14 @@ Runs brightRuns(const GreySampler& s, const Vector2d& pl, const Vector2d& pr, do
   const std::vector<double> g = profile(s, a, b);
   const double step = (b - a).norm() / static_cast<double>(g.size() - 1);
   r.scanned = (b - a).norm();
-  const double pave = percentile(g, 0.3);
-  const double thr = pave + std::max(contrast_dn, 0.5 * (percentile(g, 0.97) - pave));
+  // Both percentiles from one sorted copy (as percentile() takes them).
+  std::vector<double> sorted(g);
+  std::sort(sorted.begin(), sorted.end());
+  auto quantile = [&](double q) {
+    return sorted[static_cast<std::size_t>(q * static_cast<double>(sorted.size() - 1))];
+  };
+  const double pave = quantile(0.3);
+  const double thr = pave + std::max(contrast_dn, 0.5 * (quantile(0.97) - pave));
   int start = -1;
   for (int k = 0; k <= static_cast<int>(g.size()); ++k) {
     const bool bright = k < static_cast<int>(g.size()) && g[k] > thr;
@@ -501,7 +547,7 @@ void sideStripes(const GreySampler& s, ImageLine& left, ImageLine& right, const 
   const double dir = tau_to >= tau_from ? 1.0 : -1.0;
   const std::vector<double> taus = scanLines(s, f, left, right, tau_from, tau_to);
   std::vector<Vector2d> pts[2];
-  std::vector<double> inset_fraction[2], clipped_rise[2];
+  std::vector<double> inset_fraction[2], clipped_rise[2], blur_bias[2];
   // Per edge, the inner steps strong enough (half a marking's contrast):
   // their distance in as a fraction of the width, and their sign.
   std::vector<double> step_fraction[2], step_sign[2];
@@ -535,14 +581,15 @@ void sideStripes(const GreySampler& s, ImageLine& left, ImageLine& right, const 
         step_fraction[e].push_back(step_at / w_n);
         step_sign[e].push_back(step_dn > 0.0 ? 1.0 : -1.0);
       }
-      double rise = 0.0;
-      const double inset = sideStripeInset(s, pe, in, w_n, pavement, o, &rise);
+      double rise = 0.0, bias = 0.0;
+      const double inset = sideStripeInset(s, pe, in, w_n, pavement, o, &rise, &bias);
       tried[e].emplace_back(tau, std::isfinite(inset) ? static_cast<int>(pts[e].size()) : -1);
       if (!std::isfinite(inset)) continue;
       ++ev.edge_found[e];
       pts[e].push_back(pe + inset * in);
       inset_fraction[e].push_back(inset / w_n);
       clipped_rise[e].push_back(rise);
+      blur_bias[e].push_back(bias);
     }
   }
   for (int e = 0; e < 2; ++e) {
@@ -577,11 +624,12 @@ void sideStripes(const GreySampler& s, ImageLine& left, ImageLine& right, const 
     const double median = spread.median, limit = spread.limit;
     const std::vector<double>& deviation = spread.deviation;
     std::vector<Vector2d> kept;
-    std::vector<double> kept_rise;
+    std::vector<double> kept_rise, kept_bias;
     for (std::size_t i = 0; i < pts[e].size(); ++i)
       if (deviation[i] <= limit) {
         kept.push_back(pts[e][i]);
         if (std::isfinite(clipped_rise[e][i])) kept_rise.push_back(clipped_rise[e][i]);
+        if (std::isfinite(blur_bias[e][i])) kept_bias.push_back(blur_bias[e][i]);
       }
     if (static_cast<int>(kept.size()) < std::max(6, ev.edge_scans[e] / 4)) continue;
     for (auto& [tau, index] : tried[e])
@@ -618,6 +666,8 @@ void sideStripes(const GreySampler& s, ImageLine& left, ImageLine& right, const 
       // +0.73 EV, 228 m: 1.0 to 1.2 px outward, a rise of 2 to 3 px): the
       // bound, where most of the stripe's points are clipped.
       ev.edge_clip_bias_px[e] = 2 * kept_rise.size() >= kept.size() ? 0.5 * percentile(kept_rise, 0.5) : 0.0;
+      // And the blur of the stripe, where finer than it on a quarter of them.
+      ev.edge_blur_sigma_px[e] = 4 * kept_bias.size() >= kept.size() ? percentile(kept_bias, 0.5) : 0.0;
       edge = moved;
       ev.edge_moved[e] = true;
     }
@@ -906,6 +956,12 @@ std::string MarkingEvidence::summary() const {
     char more[64];
     std::snprintf(more, sizeof more, "; threshold stripes over %.3f to %.3f of the width", stripes_extent[0],
                   stripes_extent[1]);
+    out += more;
+  }
+  if (edge_blur_sigma_px[0] > 0.0 || edge_blur_sigma_px[1] > 0.0) {
+    char more[96];
+    std::snprintf(more, sizeof more, "; side stripes finer than the blur (sigma %.2f / %.2f px)", edge_blur_sigma_px[0],
+                  edge_blur_sigma_px[1]);
     out += more;
   }
   if (edge_clip_bias_px[0] > 0.0 || edge_clip_bias_px[1] > 0.0) {

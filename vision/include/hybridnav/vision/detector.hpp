@@ -194,6 +194,20 @@ struct MarkingEvidence {
   /// A moved edge's side stripe mostly clipped by the sensor's saturation:
   /// the bound (px) of the outward bias of its outer boundary (0: not clipped).
   double edge_clip_bias_px[2] = {0.0, 0.0};
+  /// A moved edge's side stripe finer than the blur on a quarter or more of
+  /// its scan lines: the sigma (px) of the stripe's blurred profile there
+  /// (0: resolved, or not moved), which puts the steepest rise the edge is
+  /// placed on outside the stripe's outer boundary (blurBiasBound).
+  double edge_blur_sigma_px[2] = {0.0, 0.0};
+  /// The bound (px) of that outward bias on a runway `width_px` wide at the
+  /// corner: a stripe at most 0.03 of the width (0.9 m of 30 m, Annex 14,
+  /// 5.2.7) under two sigmas is unresolved, its rise about a sigma outside
+  /// its centre and its outer boundary at least 0.0075 of the width (0.9 m
+  /// of 60 m) outside it; 0 for a resolved stripe.
+  double blurBiasBound(int e, double width_px) const {
+    const double sigma = edge_blur_sigma_px[e];
+    return sigma > 0.0 && 0.03 * width_px < 2.0 * sigma ? std::max(0.0, sigma - 0.0075 * width_px) : 0.0;
+  }
   /// Threshold stripes.
   bool stripes_searched = false;  ///< the near end was wide enough for them to be resolved
   bool stripes_found = false;
