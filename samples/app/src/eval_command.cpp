@@ -1286,6 +1286,7 @@ int tuneCommand(const std::vector<std::string>& args) {
     info.frames_dir = heldout->dir;
     info.params_file = dir ? dir->finalPath() + "/best_params.yaml" : "";
     info.params = chosen.params;
+    info.params.focal_px = framesFocalPx(heldout->dir);  // as eval-detector scores that folder
     vision::RunOptions options;
     options.threads = static_cast<int>(threads);
     options.progress = rankProgress(world, "tune held-out " + heldout->dir, quiet);
