@@ -1103,8 +1103,9 @@ const std::vector<ParameterInfo>& parameterTable() {
        "crossed at about 15 m; a town band on the horizon is far flatter)"},
       {"max_length_widths", &P::max_length_widths, 10, 10000, false,
        "largest runway length, in widths, that the widths of its two ends may imply when both are seen "
-       "(focal length x (1 / far width - 1 / near width)): the longest runways are under 130 widths long "
-       "(3 km x 23 m); a field's boundary far out may imply a thousand (see focal_px for the focal length)"},
+       "(focal length x (1 / far width - 1 / near width)): the longest runways are about 130 widths long at most "
+       "(3 km x 23 m); a field's boundary far out may imply a thousand (the focal length: the camera's, see "
+       "detect --camera)"},
       {"min_corner_angle_deg", &P::min_corner_angle_deg, 0, 89, false,
        "an edge and an end line crossing at a smaller angle give no corner (deg); above it the corner's "
        "covariance (max_sigma_px) decides: the far end seen from the runway crosses its edges at 5-10 deg, "
