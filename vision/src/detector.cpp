@@ -837,12 +837,13 @@ class Pipeline {
       const double near_width = (nr - nl).norm();
       const double depth = std::abs(hy.far_line->distance(0.5 * (nl + nr)));
       if (depth < p_.min_aspect * near_width) return false;
+      if (!plausibleLength(hy, near_width)) return false;
     }
-    if (hy.near_line && hy.far_line && !plausibleLength(hy)) return false;
     return hy.near_line || hy.far_line;
   }
 
-  /// Whether a hypothesis' two ends are as wide as a runway's can be. Each
+  /// Whether a hypothesis' two ends (its near one `near_width` px wide) are
+  /// as wide as a runway's can be. Each
   /// end is f W / z wide in the image (z its depth along the optical axis, f
   /// the focal length in pixels), so f (1 / w_far - 1 / w_near) is
   /// (z_far - z_near) / W: the runway's length in widths (times the cosine of
@@ -853,23 +854,15 @@ class Pipeline {
   /// the runway implied. (Seed 203 of the randomized worlds, a field's
   /// boundary 19.6 km out, the runway out of view: ends 5.3 and 1.2 px wide,
   /// 1015 widths long at the camera's 1545 px.)
-  bool plausibleLength(const Hypothesis& hy) const {
-    // Width between the edges along an end line, and the variance of the
-    // edges' positions where they cross it.
-    auto across = [&](const ImageLine& end, double* var) -> std::optional<double> {
-      const auto a = intersectRays(end.centroid, end.direction, hy.left->centroid, hy.left->direction);
-      const auto b = intersectRays(end.centroid, end.direction, hy.right->centroid, hy.right->direction);
-      if (!a || !b) return std::nullopt;
-      *var = hy.left->perpendicularVariance(*a) + hy.right->perpendicularVariance(*b);
-      return (*b - *a).norm();
-    };
-    double var = 0.0;
-    const auto near_w = across(*hy.near_line, &var);
-    const auto far_w = across(*hy.far_line, &var);
-    if (!near_w || !far_w || !(*near_w > 0.0)) return true;
-    const double far_hi = *far_w + 1.0 + 3.0 * std::sqrt(var);
+  bool plausibleLength(const Hypothesis& hy, double near_width) const {
+    const ImageLine& far = *hy.far_line;
+    const auto a = intersectRays(far.centroid, far.direction, hy.left->centroid, hy.left->direction);
+    const auto b = intersectRays(far.centroid, far.direction, hy.right->centroid, hy.right->direction);
+    if (!a || !b || !(near_width > 0.0)) return true;
+    const double var = hy.left->perpendicularVariance(*a) + hy.right->perpendicularVariance(*b);
+    const double far_hi = (*b - *a).norm() + 1.0 + 3.0 * std::sqrt(var);
     const double f = p_.focal_px > 0.0 ? p_.focal_px : focalLowerBound(width_);
-    return f * (1.0 / far_hi - 1.0 / *near_w) <= p_.max_length_widths;
+    return f * (1.0 / far_hi - 1.0 / near_width) <= p_.max_length_widths;
   }
 
  private:

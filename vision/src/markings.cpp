@@ -137,23 +137,28 @@ double stripeSearchOutside(double width, const MarkingOptions& o) {
 /// the sensor's saturation.
 constexpr double kClippedDn = 254.0;
 
+/// Where g, going from index k in direction dir (+1 or -1), first falls
+/// under `level` (index, interpolated); NaN when it does not.
+double levelCrossing(const std::vector<double>& g, int k, double level, int dir) {
+  const int n = static_cast<int>(g.size());
+  for (int i = k; i + dir >= 0 && i + dir < n; i += dir)
+    if (g[i + dir] < level) return i + dir * (g[i] - level) / std::max(1e-9, g[i] - g[i + dir]);
+  return std::nan("");
+}
+
 /// The half-level extent (px) of the ridge of g at `peak` (rising from `low`
-/// before it; samples `step_px` apart) when it is at most `limit_px`, both
-/// crossings found within that reach; NaN otherwise.
+/// before it; samples `step_px` apart) when it is at most `limit_px`; NaN
+/// otherwise.
 double narrowRidgeExtent(const std::vector<double>& g, int peak, double low, double limit_px, double step_px) {
   const int n = static_cast<int>(g.size());
   if (peak < 1 || peak + 1 >= n) return std::nan("");
   const int reach = static_cast<int>(std::ceil(limit_px / step_px)) + 1;
-  auto at = [&](int i) { return g[static_cast<std::size_t>(i)]; };
-  double after = at(peak);
-  for (int i = peak + 1; i < std::min(n, peak + reach + 1); ++i) after = std::min(after, at(i));
-  auto crossing = [&](double level, int dir) {
-    for (int i = peak; i + dir >= 0 && i + dir < n && std::abs(i + dir - peak) <= reach; i += dir)
-      if (at(i + dir) < level) return i + dir * (at(i) - level) / std::max(1e-9, at(i) - at(i + dir));
-    return std::nan("");
-  };
-  const double lo = crossing(0.5 * (at(peak) + low), -1), hi = crossing(0.5 * (at(peak) + after), 1);
-  const double extent = (hi - lo) * step_px;
+  double after = g[static_cast<std::size_t>(peak)];
+  for (int i = peak + 1; i < std::min(n, peak + reach + 1); ++i)
+    after = std::min(after, g[static_cast<std::size_t>(i)]);
+  const double top = g[static_cast<std::size_t>(peak)];
+  const double extent =
+      (levelCrossing(g, peak, 0.5 * (top + after), 1) - levelCrossing(g, peak, 0.5 * (top + low), -1)) * step_px;
   return std::isfinite(extent) && extent <= limit_px ? extent : std::nan("");
 }
 
@@ -547,7 +552,7 @@ void sideStripes(const GreySampler& s, ImageLine& left, ImageLine& right, const 
   const double dir = tau_to >= tau_from ? 1.0 : -1.0;
   const std::vector<double> taus = scanLines(s, f, left, right, tau_from, tau_to);
   std::vector<Vector2d> pts[2];
-  std::vector<double> inset_fraction[2], clipped_rise[2], blur_bias[2];
+  std::vector<double> inset_fraction[2], clipped_rise[2], blur_sigma[2];
   // Per edge, the inner steps strong enough (half a marking's contrast):
   // their distance in as a fraction of the width, and their sign.
   std::vector<double> step_fraction[2], step_sign[2];
@@ -581,15 +586,15 @@ void sideStripes(const GreySampler& s, ImageLine& left, ImageLine& right, const 
         step_fraction[e].push_back(step_at / w_n);
         step_sign[e].push_back(step_dn > 0.0 ? 1.0 : -1.0);
       }
-      double rise = 0.0, bias = 0.0;
-      const double inset = sideStripeInset(s, pe, in, w_n, pavement, o, &rise, &bias);
+      double rise = 0.0, sigma = 0.0;
+      const double inset = sideStripeInset(s, pe, in, w_n, pavement, o, &rise, &sigma);
       tried[e].emplace_back(tau, std::isfinite(inset) ? static_cast<int>(pts[e].size()) : -1);
       if (!std::isfinite(inset)) continue;
       ++ev.edge_found[e];
       pts[e].push_back(pe + inset * in);
       inset_fraction[e].push_back(inset / w_n);
       clipped_rise[e].push_back(rise);
-      blur_bias[e].push_back(bias);
+      blur_sigma[e].push_back(sigma);
     }
   }
   for (int e = 0; e < 2; ++e) {
@@ -624,12 +629,12 @@ void sideStripes(const GreySampler& s, ImageLine& left, ImageLine& right, const 
     const double median = spread.median, limit = spread.limit;
     const std::vector<double>& deviation = spread.deviation;
     std::vector<Vector2d> kept;
-    std::vector<double> kept_rise, kept_bias;
+    std::vector<double> kept_rise, kept_sigma;
     for (std::size_t i = 0; i < pts[e].size(); ++i)
       if (deviation[i] <= limit) {
         kept.push_back(pts[e][i]);
         if (std::isfinite(clipped_rise[e][i])) kept_rise.push_back(clipped_rise[e][i]);
-        if (std::isfinite(blur_bias[e][i])) kept_bias.push_back(blur_bias[e][i]);
+        if (std::isfinite(blur_sigma[e][i])) kept_sigma.push_back(blur_sigma[e][i]);
       }
     if (static_cast<int>(kept.size()) < std::max(6, ev.edge_scans[e] / 4)) continue;
     for (auto& [tau, index] : tried[e])
@@ -667,7 +672,7 @@ void sideStripes(const GreySampler& s, ImageLine& left, ImageLine& right, const 
       // bound, where most of the stripe's points are clipped.
       ev.edge_clip_bias_px[e] = 2 * kept_rise.size() >= kept.size() ? 0.5 * percentile(kept_rise, 0.5) : 0.0;
       // And the blur of the stripe, where finer than it on a quarter of them.
-      ev.edge_blur_sigma_px[e] = 4 * kept_bias.size() >= kept.size() ? percentile(kept_bias, 0.5) : 0.0;
+      ev.edge_blur_sigma_px[e] = 4 * kept_sigma.size() >= kept.size() ? percentile(kept_sigma, 0.5) : 0.0;
       edge = moved;
       ev.edge_moved[e] = true;
     }
@@ -737,13 +742,8 @@ Ridge firstRidge(const std::vector<double>& g, int from, int to, int reach, doub
     r.at = k + (den < 0.0 ? std::clamp(0.5 * (g[k - 1] - g[k + 1]) / den, -0.5, 0.5) : 0.0);
     r.before_min = before;
     r.after_min = after;
-    auto crossing = [&](double level, int dir) {
-      for (int i = k; i + dir >= 0 && i + dir < n; i += dir)
-        if (g[i + dir] < level) return i + dir * (g[i] - level) / std::max(1e-9, g[i] - g[i + dir]);
-      return std::nan("");
-    };
-    r.lo = crossing(0.5 * (g[k] + before), -1);
-    r.hi = crossing(0.5 * (g[k] + after), 1);
+    r.lo = levelCrossing(g, k, 0.5 * (g[k] + before), -1);
+    r.hi = levelCrossing(g, k, 0.5 * (g[k] + after), 1);
     return r;
   }
   return r;

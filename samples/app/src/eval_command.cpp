@@ -1090,9 +1090,11 @@ TuneSetup tuneSetup(const std::vector<std::string>& args) {
   t.grid = t.grid_file.empty() ? defaultGrid() : loadGrid(t.grid_file);
   t.base = paramsOrDefault(params_file);
   // One detector serves every folder: the focal length when their cameras share it, else unknown.
-  t.base.focal_px = framesFocalPx(dirs.front());
-  for (const auto& d : dirs)
-    if (framesFocalPx(d) != t.base.focal_px) t.base.focal_px = 0.0;
+  for (std::size_t i = 0; i < dirs.size(); ++i) {
+    const double focal = framesFocalPx(dirs[i]);
+    if (i == 0) t.base.focal_px = focal;
+    if (focal != t.base.focal_px) t.base.focal_px = 0.0;
+  }
   for (const auto& d : dirs) {
     vision::Sequence s = loadSequenceOrFail(d);
     if (t.every > 1) {
